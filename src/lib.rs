@@ -40,6 +40,7 @@ pub mod lut;
 pub mod microfacet;
 pub mod model;
 pub mod plot;
+pub mod scene;
 pub mod spectral;
 
 pub use error::{Error, Result};

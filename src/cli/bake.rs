@@ -19,9 +19,16 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_required = false)]
 pub struct BakeArgs {
     #[command(subcommand)]
-    pub kind: BakeKind,
+    pub kind: Option<BakeKind>,
+    /// Bake exactly the tables a scene needs (brdfkit render --explain lists them) into -o DIR.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// With --scene: the output folder.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
 }
 
 /// Options every texture bake takes.
@@ -244,7 +251,10 @@ fn sweep_bar(s: &SweepSettings) -> ProgressBar {
 }
 
 pub fn run(args: &BakeArgs) -> Result<()> {
-    match &args.kind {
+    let Some(kind) = &args.kind else {
+        return super::render::bake_scene(args.scene.as_deref(), args.output.as_deref());
+    };
+    match kind {
         BakeKind::Dfg {
             model,
             size,

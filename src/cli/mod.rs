@@ -13,6 +13,7 @@ pub mod fit;
 pub mod info;
 pub mod list;
 pub mod plot;
+pub mod render;
 pub mod synth;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +49,8 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// Bake lookup tables and textures for shaders: dfg, albedo, slice, toon, normal-map, cone-map.
     Bake(bake::BakeArgs),
+    /// Render a scene preview: a material with only the effects its scene asks for.
+    Render(render::RenderArgs),
     /// Plots: polar lobes, (θh, θd) slices, albedo curves, fit comparisons, cost curves.
     Plot(plot::PlotArgs),
     /// Batch-evaluation throughput of models.
@@ -84,6 +87,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Status> {
         Command::Convert(a) => convert::run(&a).map(|()| Status::Success),
         Command::Bake(a) => bake::run(&a).map(|()| Status::Success),
         Command::Plot(a) => plot::run(&a).map(|()| Status::Success),
+        Command::Render(a) => render::run(&a),
         Command::Bench(a) => bench::run(&a).map(|()| Status::Success),
         Command::Cost(a) => cost::run(&a).map(|()| Status::Success),
         Command::Demo(a) => demo::run(&a),
@@ -148,7 +152,7 @@ pub fn clap_error(e: &clap::Error) -> ExitCode {
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
         msg.push_str(
-            "; commands: list, eval, check, fit, export-mitsuba, synth, info, convert, bake, plot, bench, cost, demo",
+            "; commands: list, eval, check, fit, export-mitsuba, synth, info, convert, bake, render, plot, bench, cost, demo",
         );
     }
     if let Some(u) = usage {
