@@ -296,8 +296,21 @@ impl Plan {
                 disabled.push(k);
                 continue;
             }
-            let targets: Vec<usize> = match &common.objects {
-                None => (0..n).collect(),
+            let explicit = common.objects.is_some();
+            // Without "objects", an effect that needs a material input applies to the objects
+            // that have it (and must find at least one); a listed object must have it.
+            let implicit = |has: &dyn Fn(&Material) -> bool| -> Vec<usize> {
+                (0..n).filter(|&i| has(&materials[i])).collect()
+            };
+            let mut targets: Vec<usize> = match &common.objects {
+                None => match e {
+                    EffectObject::NormalMap { .. } => implicit(&|m| m.normal_map.is_some()),
+                    EffectObject::Bump { .. } => implicit(&|m| m.height_map.is_some()),
+                    EffectObject::Ibl { .. } => {
+                        implicit(&|m| split_sum_inputs(m.brdf.as_ref()).is_some())
+                    }
+                    _ => (0..n).collect(),
+                },
                 Some(list) => {
                     for &i in list {
                         if i >= n {
@@ -307,6 +320,10 @@ impl Plan {
                     list.clone()
                 }
             };
+            if targets.is_empty() && !explicit {
+                // Nothing has the input: target every object so the check below names one.
+                targets = (0..n).collect();
+            }
             for &i in &targets {
                 if let Some(&(_, first, _)) = owner
                     .iter()
