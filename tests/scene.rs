@@ -389,7 +389,7 @@ fn write_normal_map(dir: &Path, name: &str, heights: impl Fn(usize, usize) -> f6
 fn an_effect_switched_off_renders_bit_identically_to_the_scene_without_it() {
     let dir = tempfile::tempdir().unwrap();
     write_normal_map(dir.path(), "bumps.exr", |x, y| {
-        (0.5 + 0.5 * (x as f64 * 0.7).sin() * (y as f64 * 0.4).cos())
+        0.5 + 0.5 * (x as f64 * 0.7).sin() * (y as f64 * 0.4).cos()
     });
     let plain = render(dir.path(), &textured_scene(None, json!([])));
     for off in [
@@ -441,7 +441,7 @@ fn the_normal_map_of_a_flat_height_map_changes_nothing() {
 fn forward_and_deferred_give_the_same_image() {
     let dir = tempfile::tempdir().unwrap();
     write_normal_map(dir.path(), "bumps.exr", |x, y| {
-        (0.5 + 0.5 * (x as f64 * 0.7).sin() * (y as f64 * 0.4).cos())
+        0.5 + 0.5 * (x as f64 * 0.7).sin() * (y as f64 * 0.4).cos()
     });
     let scene = textured_scene(
         Some("bumps.exr"),
