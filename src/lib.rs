@@ -25,7 +25,7 @@
 //! |---|---|
 //! | models | [`model`] (the [`Brdf`] trait, one file per model, the [`registry`]), [`microfacet`], [`fresnel`], [`geometry`] |
 //! | data | [`data`] (one module per format), [`spectral`] |
-//! | jobs | [`check`], [`fit`], [`plot`], [`cost`], [`bench`] |
+//! | jobs | [`check`], [`fit`], [`plot`], [`cost`], [`bench`], [`scene`] (the preview renderer) |
 
 pub mod bench;
 pub mod check;

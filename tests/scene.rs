@@ -733,3 +733,177 @@ fn cli_renders_explains_bakes_and_refuses_bad_input_without_output() {
         assert_eq!(err.lines().count(), 1, "{err}");
     }
 }
+
+#[test]
+fn bump_of_a_ramp_tilts_the_normal_by_the_known_slope_and_matches_its_normal_map() {
+    // A quad facing the camera, lit along its normal, Lambert: pixel = kd/π · E · cos(tilt),
+    // tilt = atan(s · Δh) for a ramp rising Δh per texel (central differences).
+    let dir = tempfile::tempdir().unwrap();
+    let (w, s, kd, e) = (32usize, 10.0, 0.5, 2.0);
+    let ramp: Vec<f32> = (0..w * w)
+        .map(|i| (i % w) as f32 / (w - 1) as f32)
+        .collect();
+    let lut = Lut {
+        width: w,
+        height: w,
+        channels: 1,
+        data: ramp.clone(),
+    };
+    write_bytes_atomic(
+        &dir.path().join("ramp.exr"),
+        &encode_exr(&lut, false).unwrap(),
+    )
+    .unwrap();
+    let hm = HeightMap {
+        width: w,
+        height: w,
+        data: ramp.iter().map(|&v| f64::from(v)).collect(),
+    };
+    let nm = bake_normal_map(&hm, s, NormalMethod::Central, NormalEncoding::Rgb, false).unwrap();
+    save(&dir.path().join("ramp-normal.exr"), &nm, Format::ExrF32).unwrap();
+    let quad = |material: Value, effects: Value| {
+        json!({
+            "size": [9, 9],
+            "camera": {"position": [0, 0, 5], "look_at": [0, 0, 0], "projection": "orthographic", "height": 0.5},
+            "objects": [{"geometry": {"type": "quad", "center": [0, 0, 0], "u_axis": [1, 0, 0], "v_axis": [0, 1, 0]}, "material": material}],
+            "lights": [{"type": "directional", "direction": [0, 0, 1], "intensity": e}],
+            "effects": effects,
+        })
+    };
+    let bumped = render(
+        dir.path(),
+        &quad(
+            json!({"model": "lambert", "params": {"kd": kd}, "height_map": "ramp.exr"}),
+            json!([{"type": "bump", "strength": s}]),
+        ),
+    );
+    let slope = s / (w - 1) as f64;
+    let want = kd / PI * e / (1.0 + slope * slope).sqrt();
+    let got = px(&bumped, 4, 4).x;
+    assert!((got - want).abs() < 1e-5 * want, "{got} vs {want}");
+    // Fault: no tilt (the height map ignored) is kd/π · E, visibly brighter.
+    assert!(kd / PI * e - got > 0.01 * want);
+    // The normal map baked from the same ramp gives the same shading.
+    let mapped = render(
+        dir.path(),
+        &quad(
+            json!({"model": "lambert", "params": {"kd": kd}, "normal_map": "ramp-normal.exr"}),
+            json!(["normal_map"]),
+        ),
+    );
+    assert!(
+        (px(&mapped, 4, 4).x - got).abs() < 1e-5 * want,
+        "{} vs {got}",
+        px(&mapped, 4, 4).x
+    );
+}
+
+#[test]
+fn fit_files_and_measured_sources_are_materials() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("lambert.csv");
+    let fit = dir.path().join("fit.json");
+    let (code, _, err) = brdfkit(&[
+        "synth",
+        "lambert",
+        "-p",
+        "kd=0.6,0.4,0.2",
+        "--pattern",
+        "uniform",
+        "--count",
+        "2000",
+        "-o",
+        data.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = brdfkit(&[
+        "fit",
+        data.to_str().unwrap(),
+        "--model",
+        "lambert",
+        "-o",
+        fit.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let scene = |material: Value| {
+        with(
+            sphere_camera(33),
+            json!({
+                "objects": [{"geometry": {"type": "sphere", "center": [0, 0, 0], "radius": 1}, "material": material}],
+                "lights": [{"type": "directional", "direction": [0, 0, 1], "intensity": 1}],
+            }),
+        )
+    };
+    // Centre pixel: normal incidence, cos θ = 1: ρ/π.
+    let img = render(dir.path(), &scene(json!({"fit": "fit.json"})));
+    let got = px(&img, 16, 16);
+    let want = DVec3::new(0.6, 0.4, 0.2) / PI;
+    assert!((got - want).abs().max_element() < 1e-3, "{got} vs {want}");
+    let e = load_err(
+        dir.path(),
+        &scene(json!({"fit": "fit.json", "params": {"kd": 1}})),
+    );
+    assert!(
+        e.contains("objects[0].material") && e.contains("fit"),
+        "{e}"
+    );
+    // A measured RGL file from the shared data, when it is there.
+    let shared = std::env::var("BRDFKIT_SHARED_DATA").unwrap_or_else(|_| "../shared/data".into());
+    let rgl = Path::new(&shared).join("rgl/paper_white_rgb.bsdf");
+    assert!(
+        rgl.is_file(),
+        "{} is missing (set BRDFKIT_SHARED_DATA)",
+        rgl.display()
+    );
+    let rgl = std::fs::canonicalize(rgl).unwrap();
+    let img = render(
+        dir.path(),
+        &scene(json!({"measured": rgl.to_str().unwrap()})),
+    );
+    let c = px(&img, 16, 16);
+    assert!(
+        c.is_finite() && c.min_element() > 0.05 && c.max_element() < 1.0,
+        "white paper at normal incidence: {c}"
+    );
+    let png = brdfkit::scene::texture::encode_srgb_png(1, 1, &[0.5, 0.5, 0.5]).unwrap();
+    write_bytes_atomic(&dir.path().join("x.png"), &png).unwrap();
+    let e = load_err(
+        dir.path(),
+        &scene(json!({"measured": rgl.to_str().unwrap(), "base_color": "x.png"})),
+    );
+    assert!(
+        e.contains("objects[0].material.base_color") && e.contains("kd"),
+        "{e}"
+    );
+}
+
+#[test]
+fn every_example_scene_loads_and_renders() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes");
+    let mut effects = std::collections::BTreeSet::new();
+    let mut mappings = std::collections::BTreeSet::new();
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let scene = Scene::load(&path, Some([16, 16])).unwrap_or_else(|e| panic!("{e}"));
+        effects.extend(scene.plan.effects.iter().map(|e| e.effect.name()));
+        mappings.extend(scene.plan.environment.clone());
+        let img = Renderer::new(scene).unwrap().render(&|_| {}).0;
+        assert!(
+            img.rgb.iter().all(|v| v.is_finite() && *v >= 0.0),
+            "{}",
+            path.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 10, "{n} example scenes");
+    for e in ["reflect", "refract", "fresnel", "normal_map", "bump", "ibl"] {
+        assert!(effects.contains(e), "no example scene uses {e}");
+    }
+    for m in ["sky", "cube", "dual_paraboloid", "sphere_map"] {
+        assert!(mappings.contains(m), "no example scene uses {m}");
+    }
+}

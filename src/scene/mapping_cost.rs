@@ -1,10 +1,13 @@
 //! What each environment mapping costs in accuracy and time (the lecture's comparison of
 //! cube, dual-paraboloid and sphere maps, measured).
 //!
-//! Each mapping is baked from the exact procedural sky at the same texel budget (cube
+//! Each mapping is baked from an exact function of direction at the same texel budget (cube
 //! `6 n²`, dual paraboloid `2 m²`, sphere map `s²`, with `m = n√3`, `s = n√6`), then looked up
-//! (bilinear) in `samples` uniformly distributed directions and compared with the exact sky
-//! radiance there. Reported: mean and max absolute error (luminance-free: max over RGB),
+//! (bilinear) in `samples` uniformly distributed directions and compared with the exact
+//! function there. Two references: the procedural sky (detail only at the sun and the
+//! horizon, so the error says where each mapping puts its texels), and [`pattern`], a
+//! product of sines with the same detail in every direction (so the error is the
+//! mapping's resolution where it is worst). Reported: mean and max absolute error (luminance-free: max over RGB),
 //! the ratio of the largest to the smallest texel solid angle (the sampling non-uniformity
 //! that causes the error) and nanoseconds per lookup.
 
@@ -51,9 +54,25 @@ fn texel_solid_angle(m: Mapping, face: usize, x: usize, y: usize, w: usize, h: u
     tri(a, b, cc) + tri(a, cc, d)
 }
 
-/// The table for a cube face side `n` and `samples` test directions.
+/// `0.5 + 0.5 sin(8x) sin(8y) sin(8z)` in every channel: equal detail in every direction.
+#[must_use]
+pub fn pattern(d: DVec3) -> crate::Rgb {
+    crate::Rgb::splat(0.5 + 0.5 * (8.0 * d.x).sin() * (8.0 * d.y).sin() * (8.0 * d.z).sin())
+}
+
+/// The table against the sky for a cube face side `n` and `samples` test directions.
 #[must_use]
 pub fn compare(sky: &Sky, n: usize, samples: usize) -> Vec<MappingRow> {
+    compare_with(&|d| sky.radiance(d), n, samples)
+}
+
+/// The table against any function of direction.
+#[must_use]
+pub fn compare_with(
+    f: &(dyn Fn(DVec3) -> crate::Rgb + Sync),
+    n: usize,
+    samples: usize,
+) -> Vec<MappingRow> {
     let sides = [
         (Mapping::Cube, n),
         (
@@ -67,12 +86,12 @@ pub fn compare(sky: &Sky, n: usize, samples: usize) -> Vec<MappingRow> {
     ];
     let mut rng = SplitMix64::new(2024);
     let dirs: Vec<DVec3> = (0..samples).map(|_| uniform_direction(&mut rng)).collect();
-    let exact: Vec<crate::Rgb> = dirs.iter().map(|&d| sky.radiance(d)).collect();
+    let exact: Vec<crate::Rgb> = dirs.iter().map(|&d| f(d)).collect();
     let mean_radiance = exact.iter().map(|c| c.max_element()).sum::<f64>() / samples as f64;
     sides
         .iter()
         .map(|&(m, side)| {
-            let env = MappedEnv::bake(m, side, |d| sky.radiance(d));
+            let env = MappedEnv::bake(m, side, f);
             let t0 = Instant::now();
             let mut acc = 0.0;
             let looked: Vec<crate::Rgb> = dirs.iter().map(|&d| env.lookup(d)).collect();

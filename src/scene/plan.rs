@@ -707,12 +707,12 @@ impl Plan {
                 })
                 .unwrap_or_default();
             let objs: Vec<String> = e.objects.iter().map(ToString::to_string).collect();
+            let sep = if params.is_empty() { "" } else { " " };
             let _ = writeln!(
                 s,
-                "  effects[{}] {} {} (objects {})",
+                "  effects[{}] {}{sep}{params} (objects {})",
                 e.index,
                 e.effect.name(),
-                params,
                 objs.join(", ")
             );
         }
