@@ -11,10 +11,14 @@
 //! roughness `r_k = k/(K − 1)`, `P(R) = Σ L(l_j) (n·l_j) / Σ (n·l_j)` with `n = v = R` (Karis's
 //! assumption) and `h_j` drawn from the GGX distribution `α = r_k²` on Hammersley points.
 //! Each sample reads a box-filtered mip level of a lat-long copy of the environment chosen by
-//! the sample's solid angle, `lod = ½ log2(Ω_s/Ω_p)`, `Ω_s = 1/(N pdf)` (Colbert & Křivánek
-//! 2007, "filtered importance sampling"), which removes most of the noise a small sun leaves
+//! the sample's solid angle, `lod = ½ log2(Ω_s/Ω_p) + 1`, `Ω_s = 1/(N pdf)`, `Ω_p` the mean
+//! texel solid angle of level 0 (Colbert & Křivánek 2007, "filtered importance sampling";
+//! the +1 is their bias of one level against aliasing), which removes most of the noise a small sun leaves
 //! at a few hundred samples. The irradiance map is the same with cosine-distributed samples.
-//! GGX lobes prefilter every material; a Beckmann material reads its own DFG table.
+//! GGX lobes prefilter every material; a Beckmann material reads its own DFG table. The
+//! table's height-correlated Smith G stands in for the material's own G (Cook-Torrance's
+//! V-cavity, a separable Smith), and its Schlick split for the material's Fresnel (F0 taken
+//! at normal incidence from the exact dielectric or conductor term).
 //!
 //! | table | size | samples |
 //! |---|---|---|

@@ -5,7 +5,9 @@
 //!   fragments, as in a rasterizer drawing in submission order).
 //! - **Deferred**: the same geometry pass writes the fragment's [`Surface`] into a G-buffer
 //!   of f32 planes (depth, position, normal, tangent, view, uv, base colour, object), then a
-//!   lighting pass shades each covered pixel once.
+//!   lighting pass shades each covered pixel once. The G-buffer is allocated per 16 × 16
+//!   tile (as a tile-based GPU keeps it on chip), so memory stays at about 19 KB per worker
+//!   whatever the image size.
 //!
 //! Both shade the same f32 [`Surface`] record with the same [`Renderer::shade`], so they give
 //! the same image (bit for bit; tests hold it to 1e-5). Only what the [`Plan`] enables runs:
