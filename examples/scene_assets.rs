@@ -9,7 +9,7 @@
 //! | `assets/spheremap.png` | the same, sphere map, 160² |
 //! | `assets/height.png`, `assets/normal.png` | 8 × 8 raised-cosine bumps, 128² (16-bit), and its normal map (`lut::normal_map`, central, strength 3) |
 //! | `assets/checker.png` | an sRGB base-colour checker |
-//! | `assets/torus.obj`, `assets/slab.obj` | a torus with normals and UVs; a closed box slab |
+//! | `assets/torus.obj` | a torus with normals and UVs |
 //!
 //! The studio environment is the procedural sky with a coloured checker floor and three
 //! soft light panels, so reflections show which mapping distorts where.
@@ -174,9 +174,5 @@ fn main() {
         }
     }
     write_bytes_atomic(&dir.join("torus.obj"), obj.as_bytes()).expect("written");
-    let slab = "# closed box slab 2 × 2 × 0.4 (examples/scene_assets.rs)\n\
-        v -1 -1 -0.2\nv 1 -1 -0.2\nv 1 1 -0.2\nv -1 1 -0.2\nv -1 -1 0.2\nv 1 -1 0.2\nv 1 1 0.2\nv -1 1 0.2\n\
-        f 5 6 7 8\nf 4 3 2 1\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
-    write_bytes_atomic(&dir.join("slab.obj"), slab.as_bytes()).expect("written");
     println!("wrote {}", dir.display());
 }
