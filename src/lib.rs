@@ -26,6 +26,7 @@
 //! | models | [`model`] (the [`Brdf`] trait, one file per model, the [`registry`]), [`microfacet`], [`fresnel`], [`geometry`] |
 //! | data | [`data`] (one module per format), [`spectral`] |
 //! | jobs | [`check`], [`fit`], [`plot`], [`cost`], [`bench`] |
+//! | surface detail, NPR | [`surface`] (height fields, parallax methods, NPR primitives) |
 
 pub mod bench;
 pub mod check;
@@ -41,6 +42,7 @@ pub mod microfacet;
 pub mod model;
 pub mod plot;
 pub mod spectral;
+pub mod surface;
 
 pub use error::{Error, Result};
 pub use model::registry;
