@@ -139,10 +139,12 @@ pub(crate) fn taps(t: f64, n: usize, address: Address) -> (usize, usize, f64) {
             (i0, i1, p - i0 as f64)
         }
         Address::Wrap => {
-            let f = p.floor();
-            let i0 = (f as i64).rem_euclid(n as i64) as usize;
+            // Reduce to [0, n) in floating point (an integer remainder costs more).
+            let nf = n as f64;
+            let p = p - (p / nf).floor() * nf;
+            let i0 = (p as usize).min(n - 1);
             let i1 = if i0 + 1 == n { 0 } else { i0 + 1 };
-            (i0, i1, p - f)
+            (i0, i1, p - i0 as f64)
         }
     }
 }

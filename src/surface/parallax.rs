@@ -43,7 +43,7 @@
 //! | steep `steps` | 32 | linear steps |
 //! | relief `linear_steps`, `binary_steps` | 16, 8 | |
 //! | POM `min_steps`, `max_steps` | 16, 64 | steps at `|N·V| = 1` and `0` |
-//! | cone `steps` | 32 | |
+//! | cone `steps` | 64 | |
 //! | shadow `steps`, `softness` | 16, 0 | |
 //! | silhouette `clip_domain`, `curvature` | false, (0, 0) | `κ_u, κ_v ≥ 0` in 1/texture units |
 
@@ -102,7 +102,7 @@ impl Method {
         min_steps: 16,
         max_steps: 64,
     };
-    pub const CONE_STEP: Method = Method::ConeStep { steps: 32 };
+    pub const CONE_STEP: Method = Method::ConeStep { steps: 64 };
 
     /// The same method with its step count(s) scaled to `n` (relief: `n` linear steps and
     /// the default 8 bisections; POM: `n/4` to `n`). What the convergence tests and the cost
@@ -326,25 +326,24 @@ impl ConeMap {
         })
     }
 
-    /// `(D, c)` at `uv`, bilinear.
+    /// `(D, c)` at `uv`: the depth bilinear, the cone ratio the smallest of the four taps.
+    ///
+    /// Interpolating the ratio is not conservative: between a wall-top texel (`c = 1`) and
+    /// the floor texel at its foot (`c ≈ 0`) it would hand the ray a wide cone and let it
+    /// step through the wall (measured: a 17-texel worst case on the step field at 64
+    /// steps). The narrowest of the four cones is the cheap safe choice.
     #[inline]
     #[must_use]
     pub fn sample(&self, uv: DVec2) -> (f64, f64) {
         let (x0, x1, fx) = taps(uv.x, self.width, self.address);
         let (y0, y1, fy) = taps(uv.y, self.height, self.address);
         let t = |x: usize, y: usize| self.texels[y * self.width + x];
-        let lerp2 = |a: [f32; 2], b: [f32; 2], w: f64| {
-            [
-                f64::from(a[0]) + (f64::from(b[0]) - f64::from(a[0])) * w,
-                f64::from(a[1]) + (f64::from(b[1]) - f64::from(a[1])) * w,
-            ]
-        };
-        let top = lerp2(t(x0, y0), t(x1, y0), fx);
-        let bottom = lerp2(t(x0, y1), t(x1, y1), fx);
-        (
-            top[0] + (bottom[0] - top[0]) * fy,
-            top[1] + (bottom[1] - top[1]) * fy,
-        )
+        let (a, b, c, d) = (t(x0, y0), t(x1, y0), t(x0, y1), t(x1, y1));
+        let lerp = |p: f32, q: f32, w: f64| f64::from(p) + (f64::from(q) - f64::from(p)) * w;
+        let top = lerp(a[0], b[0], fx);
+        let bottom = lerp(c[0], d[0], fx);
+        let ratio = a[1].min(b[1]).min(c[1]).min(d[1]);
+        (top + (bottom - top) * fy, f64::from(ratio))
     }
 }
 
