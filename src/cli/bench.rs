@@ -1,5 +1,6 @@
 //! `brdfkit bench`: batch-evaluation throughput of models on random pairs or on pairs from a
 //! file (so another implementation can be timed on the same directions in the same run).
+//! `brdfkit bench parallax` times the parallax methods instead (`cli/bench_parallax.rs`).
 
 use anyhow::Result;
 use brdfkit::bench::{random_pairs, read_pairs_f64, time_batch};
@@ -32,9 +33,22 @@ pub struct BenchArgs {
     /// Print JSON (an array of timings).
     #[arg(long)]
     pub json: bool,
+    /// `bench parallax`: view rays per method.
+    #[arg(long, default_value_t = 20_000)]
+    pub rays: usize,
+    /// `bench parallax`: the step counts to sweep (default 4,8,16,32,64).
+    #[arg(long, value_delimiter = ',')]
+    pub steps: Vec<u32>,
+    /// `bench parallax`: the largest view angle from the normal, degrees.
+    #[arg(long, default_value_t = 80.0)]
+    pub max_theta: f64,
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
+    // `brdfkit bench parallax`: not a model name, the parallax cost table.
+    if args.models.len() == 1 && args.models[0] == "parallax" {
+        return super::bench_parallax::run(args);
+    }
     let pairs = match &args.pairs_file {
         Some(p) => read_pairs_f64(p)?,
         None => random_pairs(args.count, args.seed),

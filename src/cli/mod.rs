@@ -3,6 +3,7 @@
 
 pub mod bake;
 pub mod bench;
+pub mod bench_parallax;
 pub mod check;
 pub mod convert;
 pub mod cost;
