@@ -4,7 +4,9 @@
 
 use super::bench::BenchArgs;
 use anyhow::Result;
-use brdfkit::surface::cost::{parallax_cost, CostRow, CostSettings};
+use brdfkit::surface::cost::{
+    parallax_cost, sphere_pom_seconds, test_fields, CostRow, CostSettings,
+};
 
 pub fn run(args: &BenchArgs) -> Result<()> {
     let settings = CostSettings {
@@ -23,10 +25,21 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         anyhow::bail!("--steps: got {bad}, expected step counts ≥ 1");
     }
     let rows = parallax_cost(&settings)?;
+    let fields = test_fields()?;
+    let (pixels, wall) = sphere_pom_seconds(&fields[0].1, 512, settings.repeats)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        let v = serde_json::json!({
+            "rows": rows,
+            "sphere_512_pom": { "pixels": pixels, "seconds_one_thread": wall },
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print!("{}", markdown(&rows));
+        println!(
+            "\nPOM (defaults) on a 512×512 sphere, one thread: {pixels} pixels in {:.1} ms ({:.0} ns/pixel)",
+            wall * 1e3,
+            wall * 1e9 / pixels as f64
+        );
     }
     Ok(())
 }

@@ -37,6 +37,7 @@ pub struct CostRow {
     pub mean_error_texels: f64,
     pub p99_error_texels: f64,
     pub max_error_texels: f64,
+    /// Wall time per ray, the best of the repeats.
     pub ns_per_ray: f64,
 }
 
@@ -154,6 +155,17 @@ pub fn errors(
         .collect())
 }
 
+/// The best wall time in seconds of `repeats` runs of `pass`.
+fn best_of(repeats: usize, mut pass: impl FnMut()) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats.max(1) {
+        let start = Instant::now();
+        pass();
+        best = best.min(start.elapsed().as_secs_f64());
+    }
+    best
+}
+
 /// Seconds per ray of `method` on `views`: the best of `repeats` single-threaded passes.
 pub fn time_per_ray(
     field: &HeightField,
@@ -172,17 +184,14 @@ pub fn time_per_ray(
             ..Parallax::default()
         },
     )?;
-    let mut best = f64::INFINITY;
-    for _ in 0..repeats.max(1) {
-        let start = Instant::now();
+    let wall = best_of(repeats, || {
         let mut sink = DVec2::ZERO;
         for &(uv, v) in views {
             sink += tracer.trace(uv, v).uv;
         }
         std::hint::black_box(sink);
-        best = best.min(start.elapsed().as_secs_f64());
-    }
-    Ok(best / views.len() as f64)
+    });
+    Ok(wall / views.len() as f64)
 }
 
 /// Every method at its defaults and with each step count of `s.steps`, on both test fields.
@@ -220,7 +229,7 @@ pub fn parallax_cost(s: &CostSettings) -> Result<Vec<CostRow>> {
         for (method, steps, default) in runs {
             let mut err = errors(&field, Some(&cone), method, s.depth_scale, &views, &exact)?;
             err.sort_by(f64::total_cmp);
-            let seconds = time_per_ray(
+            let wall = time_per_ray(
                 &field,
                 Some(&cone),
                 method,
@@ -237,11 +246,51 @@ pub fn parallax_cost(s: &CostSettings) -> Result<Vec<CostRow>> {
                 mean_error_texels: err.iter().sum::<f64>() / err.len() as f64,
                 p99_error_texels: err[(err.len() * 99 / 100).min(err.len() - 1)],
                 max_error_texels: err[err.len() - 1],
-                ns_per_ray: seconds * 1e9,
+                ns_per_ray: wall * 1e9,
             });
         }
     }
     Ok(rows)
+}
+
+/// POM at its defaults on every covered pixel of an orthographic `n × n` view of a unit
+/// sphere (the issue-9 speed case, without the shading): the view vector in each pixel's
+/// tangent frame (tangent along the longitude), `uv` = longitude/latitude tiled 4 × 2 over
+/// the wrapped `field`. Returns (pixels traced, the best single-threaded seconds of
+/// `repeats`).
+pub fn sphere_pom_seconds(field: &HeightField, n: usize, repeats: usize) -> Result<(usize, f64)> {
+    let tracer = Tracer::new(field, None, Parallax::default())?;
+    let mut pixels = Vec::new();
+    for y in 0..n {
+        for x in 0..n {
+            let p = DVec2::new(
+                (x as f64 + 0.5) / n as f64 * 2.0 - 1.0,
+                1.0 - (y as f64 + 0.5) / n as f64 * 2.0,
+            );
+            let r2 = p.length_squared();
+            if r2 >= 1.0 {
+                continue;
+            }
+            let normal = DVec3::new(p.x, p.y, (1.0 - r2).sqrt());
+            let tangent = DVec3::new(normal.z, 0.0, -normal.x).normalize_or_zero();
+            let bitangent = normal.cross(tangent);
+            let view = DVec3::Z;
+            let v = DVec3::new(view.dot(tangent), view.dot(bitangent), view.dot(normal));
+            let uv = DVec2::new(
+                4.0 * (normal.x.atan2(normal.z) / std::f64::consts::TAU + 0.5),
+                2.0 * (normal.y.acos() / std::f64::consts::PI),
+            );
+            pixels.push((uv, v));
+        }
+    }
+    let wall = best_of(repeats, || {
+        let mut sink = DVec2::ZERO;
+        for &(uv, v) in &pixels {
+            sink += tracer.trace(uv, v).uv;
+        }
+        std::hint::black_box(sink);
+    });
+    Ok((pixels.len(), wall))
 }
 
 /// The step count a method's row is labelled with.

@@ -130,21 +130,24 @@ fn check_height(what: &str, h: f64) -> Result<()> {
 /// (texel `i`'s centre at `t = (i + ½)/n`), shared with the cone-step map.
 #[inline]
 pub(crate) fn taps(t: f64, n: usize, address: Address) -> (usize, usize, f64) {
-    let p = t * n as f64 - 0.5;
     match address {
         Address::Clamp => {
-            let p = p.clamp(0.0, (n - 1) as f64);
+            let p = (t * n as f64 - 0.5).clamp(0.0, (n - 1) as f64);
             let i0 = p as usize; // p ≥ 0: truncation is floor
             let i1 = (i0 + 1).min(n - 1);
             (i0, i1, p - i0 as f64)
         }
         Address::Wrap => {
-            // Reduce to [0, n) in floating point (an integer remainder costs more).
-            let nf = n as f64;
-            let p = p - (p / nf).floor() * nf;
-            let i0 = (p as usize).min(n - 1);
-            let i1 = if i0 + 1 == n { 0 } else { i0 + 1 };
-            (i0, i1, p - i0 as f64)
+            // Reduce t to [0, 1] by truncation, then shift the texel index by one so that it
+            // is positive and truncation is floor: no libm `floor` call (x86-64 without
+            // SSE4.1 has no rounding instruction) and no integer remainder in the loop.
+            let u = t - (t as i64) as f64;
+            let u = if u < 0.0 { u + 1.0 } else { u };
+            let q = u * n as f64 + 0.5; // texel index + 1, in [0.5, n + 0.5]
+            let k = q as usize; // floor(texel index) + 1, in [0, n]
+            let i0 = if k == 0 { n - 1 } else { k - 1 };
+            let i1 = if k >= n { 0 } else { k };
+            (i0, i1, q - k as f64)
         }
     }
 }
