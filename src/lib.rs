@@ -26,6 +26,7 @@
 //! | models | [`model`] (the [`Brdf`] trait, one file per model, the [`registry`]), [`microfacet`], [`fresnel`], [`geometry`] |
 //! | data | [`data`] (one module per format), [`spectral`] |
 //! | jobs | [`check`], [`fit`], [`plot`], [`cost`], [`bench`], [`scene`] (the preview renderer) |
+//! | surface detail, NPR | [`surface`] (height fields, parallax methods, NPR primitives) |
 
 pub mod bench;
 pub mod check;
@@ -42,6 +43,7 @@ pub mod model;
 pub mod plot;
 pub mod scene;
 pub mod spectral;
+pub mod surface;
 
 pub use error::{Error, Result};
 pub use model::registry;
