@@ -34,6 +34,9 @@
 //! normals"); Heitz 2018 (JCGT 7(4)); Dupuy & Benyoub 2023 ("Sampling visible GGX normals
 //! with spherical caps"); pbrt-v4 `TrowbridgeReitzDistribution`; Mitsuba 3 `microfacet.h`.
 
+pub mod beckmann_batch;
+pub mod fast_exp;
+
 use glam::{DVec2, DVec3};
 use std::cell::Cell;
 use std::f64::consts::{FRAC_1_PI, FRAC_PI_2, PI};
@@ -301,51 +304,65 @@ const L_HI: f64 = 6.0;
 const L_PER_UNIT: f64 = 16.0;
 const L_INTERVALS: usize = 96;
 const L_COEFFS: usize = 9;
-static L_TABLE: std::sync::OnceLock<Vec<[f64; L_COEFFS]>> = std::sync::OnceLock::new();
+/// The monomial coefficients of [`beckmann_l`] per interval (a fixed-size array, so that an
+/// index clamped to `L_INTERVALS − 1` needs no bounds check and a batch loop can gather).
+type LTable = [[f64; L_COEFFS]; L_INTERVALS];
+static L_TABLE: std::sync::OnceLock<LTable> = std::sync::OnceLock::new();
 
-fn l_table() -> Vec<[f64; L_COEFFS]> {
+/// The table, built on first use.
+#[inline(always)]
+fn l_table_ref() -> &'static LTable {
+    L_TABLE.get_or_init(l_table)
+}
+
+fn l_table() -> LTable {
+    let mut table = [[0.0; L_COEFFS]; L_INTERVALS];
+    for (k, row) in table.iter_mut().enumerate() {
+        *row = l_interval(k);
+    }
+    table
+}
+
+/// The coefficients of interval `k`, `[k/16, (k+1)/16]`.
+fn l_interval(k: usize) -> [f64; L_COEFFS] {
     let n = L_COEFFS;
-    (0..L_INTERVALS)
-        .map(|k| {
-            let (lo, hi) = (k as f64 / L_PER_UNIT, (k + 1) as f64 / L_PER_UNIT);
-            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-            let f: Vec<f64> = (0..n)
-                .map(|j| {
-                    let x = (PI * (j as f64 + 0.5) / n as f64).cos();
-                    beckmann_l_direct(mid + half * x)
-                })
-                .collect();
-            let mut cheb = [0.0; L_COEFFS];
-            for (i, ci) in cheb.iter_mut().enumerate() {
-                let sum: f64 = (0..n)
-                    .map(|j| f[j] * (PI * i as f64 * (j as f64 + 0.5) / n as f64).cos())
-                    .sum();
-                *ci = 2.0 * sum / n as f64;
-            }
-            cheb[0] *= 0.5;
-            // Monomial coefficients in t: T_0 = 1, T_1 = t, T_k = 2t T_(k−1) − T_(k−2).
-            let mut mono = [0.0; L_COEFFS];
-            let (mut prev, mut cur) = ([0.0; L_COEFFS], [0.0; L_COEFFS]);
-            prev[0] = 1.0;
-            cur[1] = 1.0;
-            mono[0] += cheb[0];
-            for (m, c) in mono.iter_mut().zip(cur) {
-                *m += cheb[1] * c;
-            }
-            for ck in cheb.iter().skip(2) {
-                let mut next = [0.0; L_COEFFS];
-                for j in 0..L_COEFFS {
-                    next[j] = if j > 0 { 2.0 * cur[j - 1] } else { 0.0 } - prev[j];
-                }
-                for (m, c) in mono.iter_mut().zip(next) {
-                    *m += ck * c;
-                }
-                prev = cur;
-                cur = next;
-            }
-            mono
+    let (lo, hi) = (k as f64 / L_PER_UNIT, (k + 1) as f64 / L_PER_UNIT);
+    let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+    let f: Vec<f64> = (0..n)
+        .map(|j| {
+            let x = (PI * (j as f64 + 0.5) / n as f64).cos();
+            beckmann_l_direct(mid + half * x)
         })
-        .collect()
+        .collect();
+    let mut cheb = [0.0; L_COEFFS];
+    for (i, ci) in cheb.iter_mut().enumerate() {
+        let sum: f64 = (0..n)
+            .map(|j| f[j] * (PI * i as f64 * (j as f64 + 0.5) / n as f64).cos())
+            .sum();
+        *ci = 2.0 * sum / n as f64;
+    }
+    cheb[0] *= 0.5;
+    // Monomial coefficients in t: T_0 = 1, T_1 = t, T_k = 2t T_(k−1) − T_(k−2).
+    let mut mono = [0.0; L_COEFFS];
+    let (mut prev, mut cur) = ([0.0; L_COEFFS], [0.0; L_COEFFS]);
+    prev[0] = 1.0;
+    cur[1] = 1.0;
+    mono[0] += cheb[0];
+    for (m, c) in mono.iter_mut().zip(cur) {
+        *m += cheb[1] * c;
+    }
+    for ck in cheb.iter().skip(2) {
+        let mut next = [0.0; L_COEFFS];
+        for j in 0..L_COEFFS {
+            next[j] = if j > 0 { 2.0 * cur[j - 1] } else { 0.0 } - prev[j];
+        }
+        for (m, c) in mono.iter_mut().zip(next) {
+            *m += ck * c;
+        }
+        prev = cur;
+        cur = next;
+    }
+    mono
 }
 
 /// Walter 2007's rational approximation of the Beckmann `G1` as a function of

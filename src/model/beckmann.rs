@@ -34,6 +34,7 @@ use super::params::{ChoiceSpec, ParamSpec, Scale};
 use super::registry::ModelEntry;
 use super::{parse_choice, Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
+use crate::microfacet::beckmann_batch::BeckmannFused;
 use crate::microfacet::{Masking, Microfacet, Ndf};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
@@ -65,6 +66,24 @@ impl Beckmann {
             mf: Microfacet::isotropic(Ndf::Beckmann, m, masking),
             lecture,
         }
+    }
+}
+
+impl Beckmann {
+    /// The lecture's 1/(4 m²) is π/4 times the normalized 1/(π m²).
+    #[inline(always)]
+    fn scale(&self) -> f64 {
+        if self.lecture {
+            FRAC_PI_4
+        } else {
+            1.0
+        }
+    }
+
+    /// The fused (vectorizable) form of the lobe: every Smith `g`, roughness in [1e-8, 1e8].
+    #[inline(always)]
+    fn fused(&self) -> Option<BeckmannFused> {
+        BeckmannFused::new(&self.mf, self.scale())
     }
 }
 
@@ -111,12 +130,26 @@ impl Lobe for Beckmann {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Rgb::ZERO;
         }
+        if let Some(fused) = self.fused() {
+            return Rgb::splat(fused.eval(wi, wo));
+        }
         let Some(h) = (wi + wo).try_normalize() else {
             return Rgb::ZERO;
         };
-        // The lecture's 1/(4 m²) is π/4 times the normalized 1/(π m²).
-        let scale = if self.lecture { FRAC_PI_4 } else { 1.0 };
-        Rgb::splat(scale * self.mf.d(h) * self.mf.visibility(wi, wo, h))
+        Rgb::splat(self.scale() * self.mf.d(h) * self.mf.visibility(wi, wo, h))
+    }
+
+    const BATCHED_SPECULAR: bool = true;
+
+    fn specular_chunk(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
+        match self.fused() {
+            Some(fused) => fused.eval_into(pairs, out),
+            None => {
+                for (o, [wi, wo]) in out.iter_mut().zip(pairs) {
+                    *o = self.specular(*wi, *wo);
+                }
+            }
+        }
     }
 
     #[inline]

@@ -250,6 +250,18 @@ pub trait Lobe: Clone + Send + Sync + 'static {
     fn microfacet(&self) -> Option<Microfacet> {
         None
     }
+
+    /// True when [`Lobe::specular_chunk`] is a batched form of its own (faster than calling
+    /// [`Lobe::specular`] per pair); [`Model`]'s batch loop then uses it.
+    const BATCHED_SPECULAR: bool = false;
+
+    /// `out[k] = specular(pairs[k])`, bit for bit, over one chunk of the batch loop.
+    #[inline]
+    fn specular_chunk(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
+        for (o, [wi, wo]) in out.iter_mut().zip(pairs) {
+            *o = self.specular(*wi, *wo);
+        }
+    }
 }
 
 /// `kd-term + ks · lobe` with RGB albedos: the one [`Brdf`] implementation of every
@@ -437,7 +449,37 @@ impl<L: Lobe> Brdf for Model<L> {
     }
 
     fn eval_batch(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        eval_batch_with(pairs, out, |wi, wo| self.eval_inline(wi, wo));
+        if !L::BATCHED_SPECULAR {
+            eval_batch_with(pairs, out, |wi, wo| self.eval_inline(wi, wo));
+            return;
+        }
+        assert_eq!(
+            pairs.len(),
+            out.len(),
+            "eval_batch: pairs and out differ in length"
+        );
+        // The lobe fills each chunk with its specular values first; the albedos are then
+        // applied exactly as eval_inline does, so batch and eval agree to the bit.
+        out.par_chunks_mut(BATCH_CHUNK)
+            .zip(pairs.par_chunks(BATCH_CHUNK))
+            .for_each(|(o, p)| {
+                if self.lobe.has_ks() {
+                    self.lobe.specular_chunk(p, o);
+                }
+                for (dst, [wi, wo]) in o.iter_mut().zip(p) {
+                    let (wi, wo) = (*wi, *wo);
+                    let mut f = Rgb::ZERO;
+                    if wi.z > 0.0 && wo.z > 0.0 {
+                        if self.lobe.has_kd() {
+                            f += self.lobe.diffuse(self.kd, wi, wo);
+                        }
+                        if self.lobe.has_ks() {
+                            f += self.ks * *dst;
+                        }
+                    }
+                    *dst = f;
+                }
+            });
     }
 
     fn clone_box(&self) -> Box<dyn Brdf> {
