@@ -1,4 +1,5 @@
-//! Beckmann microfacet reflection (Beckmann & Spizzichino 1963; Walter et al. 2007).
+//! Beckmann microfacet reflection (Beckmann & Spizzichino 1963; Walter et al. 2007), with an
+//! anisotropic variant (Heitz 2014).
 //!
 //! `f_r = kd/π + ks · D(h) G(wi, wo, h) / (4 cos θi cos θo)`, F = 1, with
 //! `D = exp(−tan²θh / m²) / (π m² cos⁴θh)` (m = RMS slope) and G chosen by `g`:
@@ -19,12 +20,22 @@
 //! Variant `lecture`: the lecture's constant `1/(4 m² cos⁴θh)` in front of the exponential
 //! instead of `1/(π m² cos⁴θh)` (the whole lobe times π/4).
 //!
+//! Variant `anisotropic`: parameters `m_x` (along the tangent x, Mitsuba's `alpha_u`) and
+//! `m_y` (along the bitangent y, `alpha_v`) instead of `m`, each with `m`'s range, default
+//! and log scale. `D = exp(−tan²θh (cos²φh/m_x² + sin²φh/m_y²)) / (π m_x m_y cos⁴θh)`, and
+//! every Smith form uses the projected roughness of each direction,
+//! `m(φ) = sqrt(cos²φ m_x² + sin²φ m_y²)`, in the isotropic `Λ` (and in Walter's rational
+//! G1): `a = 1/(m(φ) tan θ)`. The V-cavity G does not depend on the roughness. With
+//! `m_x = m_y = m` it is the default variant to the bit.
+//!
 //! Claims: the default is reciprocal (D and every G are symmetric in wi, wo) and
 //! energy-conserving (a normalized D with a masking term satisfying `G ≤ G1(wo)` and the
-//! weak white furnace gives `ρ(wo) ≤ 1`, Heitz 2014). `lecture` is reciprocal; as a lecture
-//! form it claims no energy conservation.
+//! weak white furnace gives `ρ(wo) ≤ 1`, Heitz 2014); so is `anisotropic`, for the same
+//! reasons (the anisotropic D is normalized and its Smith Λ is exact). `lecture` is
+//! reciprocal; as a lecture form it claims no energy conservation.
 //!
-//! Sampling: Beckmann visible normals (Heitz & d'Eon 2014) reflected about `wo`, so
+//! Sampling: Beckmann visible normals (Heitz & d'Eon 2014; for `anisotropic` in the
+//! configuration stretched by `(m_x, m_y)`) reflected about `wo`, so
 //! `f cos θi / pdf = G / G1(wo)` ≤ 1 for the Smith forms.
 //!
 //! References: Walter, Marschner, Li, Torrance 2007; Heitz 2014; Heitz & d'Eon 2014;
@@ -56,6 +67,8 @@ pub struct Beckmann {
     pub mf: Microfacet,
     /// The lecture's `1/(4 m²)` constant instead of `1/(π m²)`.
     pub lecture: bool,
+    /// The `anisotropic` variant: parameters `m_x`, `m_y` (`mf.alpha_x`, `mf.alpha_y`).
+    pub anisotropic: bool,
 }
 
 impl Beckmann {
@@ -65,6 +78,17 @@ impl Beckmann {
         Beckmann {
             mf: Microfacet::isotropic(Ndf::Beckmann, m, masking),
             lecture,
+            anisotropic: false,
+        }
+    }
+
+    /// The `anisotropic` variant with roughness `m_x` along x and `m_y` along y.
+    #[must_use]
+    pub fn anisotropic(m_x: f64, m_y: f64, masking: Masking) -> Self {
+        Beckmann {
+            mf: Microfacet::new(Ndf::Beckmann, m_x, m_y, masking),
+            lecture: false,
+            anisotropic: true,
         }
     }
 }
@@ -91,8 +115,14 @@ impl Lobe for Beckmann {
     fn info(&self) -> ModelInfo {
         ModelInfo {
             name: "beckmann",
-            variant: self.lecture.then_some("lecture"),
-            isotropic: true,
+            variant: if self.lecture {
+                Some("lecture")
+            } else if self.anisotropic {
+                Some("anisotropic")
+            } else {
+                None
+            },
+            isotropic: !self.anisotropic,
             claims: if self.lecture {
                 Claims::RECIPROCAL
             } else {
@@ -102,23 +132,32 @@ impl Lobe for Beckmann {
     }
 
     fn shape_specs(&self) -> Vec<ParamSpec> {
-        vec![ParamSpec::scalar(
-            "m",
-            1e-3,
-            1.0,
-            0.3,
-            Scale::Log,
-            "RMS microfacet slope",
-        )]
+        let slope = |name, doc| ParamSpec::scalar(name, 1e-3, 1.0, 0.3, Scale::Log, doc);
+        if self.anisotropic {
+            vec![
+                slope("m_x", "RMS microfacet slope along the tangent x"),
+                slope("m_y", "RMS microfacet slope along the bitangent y"),
+            ]
+        } else {
+            vec![slope("m", "RMS microfacet slope")]
+        }
     }
 
     fn shape_values(&self) -> Vec<Rgb> {
-        vec![Rgb::splat(self.mf.alpha_x)]
+        if self.anisotropic {
+            vec![Rgb::splat(self.mf.alpha_x), Rgb::splat(self.mf.alpha_y)]
+        } else {
+            vec![Rgb::splat(self.mf.alpha_x)]
+        }
     }
 
     fn set_shape(&mut self, values: &[Rgb]) {
         self.mf.alpha_x = values[0].x;
-        self.mf.alpha_y = values[0].x;
+        self.mf.alpha_y = if self.anisotropic {
+            values[1].x
+        } else {
+            values[0].x
+        };
     }
 
     fn choices(&self) -> Vec<(ChoiceSpec, String)> {
@@ -177,18 +216,18 @@ fn build(variant: Option<&str>, choices: &[(&str, &str)]) -> Result<Box<dyn Brdf
             masking = Masking::from_name(v).unwrap_or(Masking::SmithCorrelated);
         }
     }
-    Ok(Box::new(Model::new(Beckmann::new(
-        0.3,
-        masking,
-        variant == Some("lecture"),
-    ))))
+    let lobe = match variant {
+        Some("anisotropic") => Beckmann::anisotropic(0.3, 0.3, masking),
+        v => Beckmann::new(0.3, masking, v == Some("lecture")),
+    };
+    Ok(Box::new(Model::new(lobe)))
 }
 
 /// Registry entry.
 pub static ENTRY: ModelEntry = ModelEntry {
     name: "beckmann",
     summary: "Beckmann microfacet lobe, Smith G (height-correlated by default), F = 1",
-    variants: &["lecture"],
+    variants: &["lecture", "anisotropic"],
     choices: || vec![g_spec()],
     build,
 };
@@ -196,7 +235,7 @@ pub static ENTRY: ModelEntry = ModelEntry {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::spherical_direction;
+    use crate::geometry::{spherical_direction, SplitMix64};
     use crate::microfacet::testing::{
         assert_rel, check_hard_cases, check_sampling, p4, reference_pairs,
     };
@@ -323,5 +362,166 @@ mod tests {
             err.contains("smith-rational") && err.contains("vcavity"),
             "{err}"
         );
+    }
+
+    fn kv(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+        pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
+    }
+
+    fn anisotropic(g: &str, m_x: f64, m_y: f64) -> Box<dyn Brdf> {
+        let (mx, my) = (m_x.to_string(), m_y.to_string());
+        let p = kv(&[("g", g), ("m_x", &mx), ("m_y", &my)]);
+        registry::build("beckmann", Some("anisotropic"), &p).unwrap()
+    }
+
+    /// `(x, y, z) → (−y, x, z)`: φ + 90°.
+    fn rotate_90(w: DVec3) -> DVec3 {
+        DVec3::new(-w.y, w.x, w.z)
+    }
+
+    const SMITH_FORMS: [&str; 3] = ["smith", "smith-separable", "smith-rational"];
+
+    #[test]
+    fn anisotropic_parameters_and_claims() {
+        let m = registry::build_default("beckmann", Some("anisotropic")).unwrap();
+        let names: Vec<&str> = m.param_specs().iter().map(|s| s.name).collect();
+        assert_eq!(names, ["kd", "ks", "m_x", "m_y"]);
+        for spec in &m.param_specs()[2..] {
+            assert_eq!((spec.min, spec.max, spec.scale), (1e-3, 1.0, Scale::Log));
+        }
+        assert_eq!(m.params()[6..], [0.3, 0.3]);
+        let info = m.info();
+        assert_eq!(info.variant, Some("anisotropic"));
+        assert!(!info.isotropic);
+        assert_eq!(info.claims, Claims::BOTH);
+        let mf = m.microfacet().unwrap();
+        let m = anisotropic("smith", 0.5, 0.2);
+        assert_eq!((m.params()[6], m.params()[7]), (0.5, 0.2));
+        assert_eq!(
+            (
+                m.microfacet().unwrap().alpha_x,
+                m.microfacet().unwrap().alpha_y
+            ),
+            (0.5, 0.2)
+        );
+        assert_eq!((mf.alpha_x, mf.alpha_y), (0.3, 0.3));
+        // `m` belongs to the isotropic forms; out-of-range m_y names itself and its range.
+        let err = |p: &[(&str, &str)]| {
+            registry::build("beckmann", Some("anisotropic"), &kv(p))
+                .err()
+                .unwrap()
+                .to_string()
+        };
+        let e = err(&[("m", "0.3")]);
+        assert!(e.contains("'m'") && e.contains("m_x, m_y"), "{e}");
+        let e = err(&[("m_y", "2")]);
+        assert!(e.contains("m_y = 2") && e.contains("[0.001, 1]"), "{e}");
+    }
+
+    #[test]
+    fn anisotropic_independent_values() {
+        // python3 from the textbook forms with acos/atan2/tan (not this crate's): at P4,
+        // m_x = 0.5, m_y = 0.2, D = exp(−tan²θh (cos²φh/m_x² + sin²φh/m_y²))/(π m_x m_y
+        // cos⁴θh); per direction m(φ) = sqrt(cos²φ m_x² + sin²φ m_y²), a = 1/(m(φ) tan θ),
+        // Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π) (a = 2.414 for wi, 1.475 for wo, so the
+        // rational G1 of wo is below its a ≥ 1.6 cut); f = D G/(4 cos θi cos θo).
+        let (wi, wo) = p4();
+        let h = (wi + wo).normalize();
+        let m = anisotropic("smith", 0.5, 0.2);
+        assert_rel(
+            m.microfacet().unwrap().d(h),
+            2.164_637_832_807_089,
+            1e-12,
+            "D",
+        );
+        for (g, want) in [
+            ("smith", 1.227_638_228_328_712),
+            ("smith-separable", 1.227_638_133_536_807),
+            ("smith-rational", 1.231_067_162_505_541_8),
+        ] {
+            let m = anisotropic(g, 0.5, 0.2);
+            assert_rel(m.eval(wi, wo).x, want, 1e-12, g);
+            assert_rel(m.eval(wo, wi).x, want, 1e-12, g);
+            // Swapping the roughnesses is another material: the check above can fail.
+            let swapped = anisotropic(g, 0.2, 0.5).eval(wi, wo).x;
+            assert!((swapped - want).abs() > 1e-3 * want, "{g}: {swapped}");
+        }
+    }
+
+    #[test]
+    fn anisotropic_with_equal_slopes_is_the_isotropic_model() {
+        let mut rng = SplitMix64::new(31);
+        for g in ["smith", "smith-separable", "smith-rational", "vcavity"] {
+            for rough in [1e-3, 0.3, 1.0] {
+                let r = rough.to_string();
+                let iso = registry::build("beckmann", None, &kv(&[("g", g), ("m", &r)])).unwrap();
+                let aniso = anisotropic(g, rough, rough);
+                let near = anisotropic(g, rough, (rough * 0.95).max(1e-3));
+                let mut differs = false;
+                for _ in 0..2000 {
+                    let (wi, wo) = (rng.next_hemisphere(), rng.next_hemisphere());
+                    assert_eq!(iso.eval(wi, wo), aniso.eval(wi, wo), "{g} m {rough}");
+                    assert_eq!(iso.pdf(wi, wo), aniso.pdf(wi, wo), "{g} m {rough}");
+                    let (uc, u) = (rng.next_f64(), rng.next_2d());
+                    assert_eq!(iso.sample(wo, uc, u), aniso.sample(wo, uc, u));
+                    differs |= near.eval(wi, wo) != iso.eval(wi, wo);
+                }
+                // 5 % less roughness along y shows (at m = 1e-3 random pairs see D = 0).
+                assert!(
+                    differs || rough == 1e-3,
+                    "{g} m {rough}: m_y = 0.95 m looks isotropic"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn swapping_m_x_and_m_y_is_rotating_phi_by_90_degrees() {
+        let mut rng = SplitMix64::new(32);
+        for g in SMITH_FORMS.iter().chain(&["vcavity"]) {
+            let a = anisotropic(g, 0.5, 0.08);
+            let b = anisotropic(g, 0.08, 0.5);
+            let mut worst: f64 = 0.0;
+            let mut unrotated: f64 = 0.0;
+            for _ in 0..5000 {
+                let (wi, wo) = (rng.next_hemisphere(), rng.next_hemisphere());
+                let (want, got) = (b.eval(wi, wo).x, a.eval(rotate_90(wi), rotate_90(wo)).x);
+                let rel = |x: f64, y: f64| (x - y).abs() / y.abs().max(1e-300);
+                worst = worst.max(rel(got, want));
+                unrotated = unrotated.max(rel(a.eval(wi, wo).x, want));
+                let (pa, pb) = (a.pdf(rotate_90(wi), rotate_90(wo)), b.pdf(wi, wo));
+                assert!(rel(pa, pb) < 1e-12, "{g}: pdf {pa} vs {pb}");
+            }
+            assert!(worst < 1e-12, "{g}: worst {worst:e}");
+            // Without the rotation the two differ: the test can fail.
+            assert!(unrotated > 0.1, "{g}: unrotated {unrotated:e}");
+        }
+    }
+
+    #[test]
+    fn anisotropic_sampling_matches_pdf_and_value() {
+        for g in SMITH_FORMS {
+            let m = anisotropic(g, 0.6, 0.1);
+            for (theta_o, phi_o) in [(0.2, 0.0), (1.0, 0.7), (1.4, 1.9)] {
+                let (_, albedo) =
+                    check_sampling(m.as_ref(), spherical_direction(theta_o, phi_o), 100_000, 5);
+                assert!(albedo <= 1.0, "{g} θo {theta_o}: albedo {albedo}");
+            }
+        }
+    }
+
+    #[test]
+    fn anisotropic_hard_cases() {
+        for g in ["smith", "smith-separable", "smith-rational", "vcavity"] {
+            for (mx, my) in [(1e-3, 1.0), (1.0, 1e-3), (0.3, 0.3), (1e-3, 1e-3)] {
+                let m = anisotropic(g, mx, my);
+                check_hard_cases(m.as_ref(), Some(f64::min(mx, my)));
+            }
+            let lobe = Beckmann::anisotropic(1e-6, 1e-4, Masking::from_name(g).unwrap());
+            check_hard_cases(&Model::new(lobe), Some(1e-6));
+        }
     }
 }
