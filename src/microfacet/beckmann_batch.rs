@@ -356,6 +356,14 @@ mod tests {
             // The baseline body as well (on an AVX machine eval_into takes a wider one).
             let mut base = vec![Rgb::splat(-1.0); pairs.len()];
             k.eval_into_body(&pairs, &mut base);
+            // And the AVX2 one, which this machine's dispatch (AVX-512) skips.
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                let mut avx2 = vec![Rgb::splat(-1.0); pairs.len()];
+                // SAFETY: the CPU has AVX2.
+                unsafe { k.eval_into_avx2(&pairs, &mut avx2) };
+                assert_eq!(avx2, base, "{mf:?}: AVX2 and baseline differ");
+            }
             for (i, [wi, wo]) in pairs.iter().enumerate() {
                 let want = k.eval(*wi, *wo);
                 assert_eq!(out[i], Rgb::splat(want), "{mf:?}: pair {i} {wi} {wo}");

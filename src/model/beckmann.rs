@@ -524,4 +524,34 @@ mod tests {
             check_hard_cases(&Model::new(lobe), Some(1e-6));
         }
     }
+
+    #[test]
+    fn eval_batch_is_eval_bit_for_bit() {
+        // Through Model's batch loop (the lobe's fused chunk, then the albedos), with
+        // coloured albedos, for every variant and g, over random and hard pairs.
+        let mut rng = SplitMix64::new(33);
+        let mut pairs: Vec<[DVec3; 2]> = (0..10_001)
+            .map(|_| [rng.next_hemisphere(), rng.next_hemisphere()])
+            .collect();
+        let dirs = crate::microfacet::testing::hard_directions();
+        for &a in &dirs {
+            for &b in &dirs {
+                pairs.push([a, b]);
+            }
+        }
+        for variant in [None, Some("lecture"), Some("anisotropic")] {
+            for g in ["smith", "smith-separable", "smith-rational", "vcavity"] {
+                let mut p = kv(&[("g", g), ("kd", "0.2,0.5,0.1"), ("ks", "0.7,1,2")]);
+                if variant == Some("anisotropic") {
+                    p.extend(kv(&[("m_x", "0.4"), ("m_y", "0.05")]));
+                }
+                let m = registry::build("beckmann", variant, &p).unwrap();
+                let mut out = vec![Rgb::splat(-1.0); pairs.len()];
+                m.eval_batch(&pairs, &mut out);
+                for (k, [wi, wo]) in pairs.iter().enumerate() {
+                    assert_eq!(out[k], m.eval(*wi, *wo), "{variant:?} {g}: {wi} {wo}");
+                }
+            }
+        }
+    }
 }
