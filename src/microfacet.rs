@@ -249,9 +249,12 @@ fn erfc(x: f64) -> f64 {
 /// projected area is `wz + ρ·L(a)` and `Λ = ρ·L(a)/wz` (a = wz/ρ = cot θ/α). Evaluated
 /// directly with musl's erfc and exp it costs two transcendental calls per direction, more
 /// than the rest of a Beckmann evaluation; `L` is an entire function, so piecewise Chebyshev
-/// interpolation converges fast: degree 8 on 96 intervals of width 1/16 over [0, 6] is within
-/// 5e-15 of the direct form relative to the area it enters (tested; the direct form rounds at
-/// a few 1e-16 itself), with the coefficients computed once, from that form, on first use.
+/// interpolation converges fast: degree 6 on 192 intervals of width 1/32 over [0, 6] is within
+/// 6.4e-16 of the direct form relative to the area it enters (measured; 5e-15 asserted; the
+/// direct form rounds at a few 1e-16 itself), with the coefficients computed once, from that
+/// form, on first use. Seven coefficients (10.8 KB in all) rather than degree 8 on width 1/16:
+/// the fused batch gathers each coefficient per lane, and two fewer gathers per direction made
+/// it 12–19 % faster (median of 20 alternating single-thread runs).
 #[inline]
 fn beckmann_l(a: f64) -> f64 {
     if a >= L_HI {
@@ -264,15 +267,14 @@ fn beckmann_l(a: f64) -> f64 {
     // t ∈ [−1, 1] across the interval.
     let t = 2.0 * (x - k as f64) - 1.0;
     let c = &table[k];
-    // Estrin's scheme: four independent pairs, so the FMAs overlap instead of waiting on
+    // Estrin's scheme: independent pairs, so the FMAs overlap instead of waiting on
     // one another as in Horner's (or Clenshaw's) chain.
     let t2 = t * t;
     let t4 = t2 * t2;
     let p01 = c[0] + c[1] * t;
     let p23 = c[2] + c[3] * t;
     let p45 = c[4] + c[5] * t;
-    let p67 = c[6] + c[7] * t;
-    (p01 + p23 * t2) + t4 * ((p45 + p67 * t2) + t4 * c[8])
+    (p01 + p23 * t2) + t4 * (p45 + c[6] * t2)
 }
 
 /// [`beckmann_l`] of two arguments as two-lane vector arithmetic (`a < 6` in both lanes;
@@ -291,8 +293,7 @@ fn beckmann_l2(a: DVec2) -> DVec2 {
     let p01 = c(0) + c(1) * t;
     let p23 = c(2) + c(3) * t;
     let p45 = c(4) + c(5) * t;
-    let p67 = c(6) + c(7) * t;
-    (p01 + p23 * t2) + t4 * ((p45 + p67 * t2) + t4 * c(8))
+    (p01 + p23 * t2) + t4 * (p45 + c(6) * t2)
 }
 
 /// The direct form of [`beckmann_l`] (the reference the table is built from and tested on).
@@ -301,9 +302,9 @@ fn beckmann_l_direct(a: f64) -> f64 {
 }
 
 const L_HI: f64 = 6.0;
-const L_PER_UNIT: f64 = 16.0;
-const L_INTERVALS: usize = 96;
-const L_COEFFS: usize = 9;
+const L_PER_UNIT: f64 = 32.0;
+const L_INTERVALS: usize = 192;
+const L_COEFFS: usize = 7;
 /// The monomial coefficients of [`beckmann_l`] per interval (a fixed-size array, so that an
 /// index clamped to `L_INTERVALS − 1` needs no bounds check and a batch loop can gather).
 type LTable = [[f64; L_COEFFS]; L_INTERVALS];
@@ -971,6 +972,7 @@ mod tests {
             let (t, d) = (beckmann_l(a), beckmann_l_direct(a));
             worst = worst.max((t - d).abs() / (a + d));
         }
+        println!("L table: max relative error of the area {worst:e}");
         assert!(worst < 5e-15, "max relative error of the area {worst:e}");
         // Beyond the table the term is below 1.4e-18 and is dropped.
         assert!(beckmann_l_direct(6.0) < 1.5e-18);
@@ -995,7 +997,7 @@ mod tests {
         c[1] += 1e-13;
         let t: f64 = 0.3;
         let direct: f64 = c.iter().rev().fold(0.0, |acc, cj| acc * t + cj);
-        let a = (10.0 + 0.5 * (t + 1.0)) / 16.0;
+        let a = (10.0 + 0.5 * (t + 1.0)) / L_PER_UNIT;
         assert!((direct - beckmann_l_direct(a)).abs() / (a + direct) > 5e-15);
     }
 

@@ -131,8 +131,7 @@ impl BeckmannFused {
                 let p01 = c[0] + c[1] * t;
                 let p23 = c[2] + c[3] * t;
                 let p45 = c[4] + c[5] * t;
-                let p67 = c[6] + c[7] * t;
-                let l = (p01 + p23 * t2) + t4 * ((p45 + p67 * t2) + t4 * c[8]);
+                let l = (p01 + p23 * t2) + t4 * (p45 + c[6] * t2);
                 (if near { wz + rho * l } else { wz }, 1.0)
             }
             _ => {
