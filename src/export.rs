@@ -10,6 +10,9 @@
 //!
 //! Every other model has no Mitsuba 3 plugin of the same form and is refused with that list.
 
+/// Disney BRDF Explorer `.brdf` files (`brdfkit export-brdf`).
+pub mod brdf;
+
 use crate::error::{Error, Result};
 use crate::fit::FitReport;
 use serde_json::Value;

@@ -9,6 +9,7 @@ pub mod cost;
 pub mod demo;
 pub mod eval;
 pub mod export;
+pub mod export_brdf;
 pub mod fit;
 pub mod info;
 pub mod list;
@@ -40,6 +41,8 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// A fit file as a Mitsuba 3 BSDF (XML snippet, or a load_dict dict with --dict).
     ExportMitsuba(export::ExportMitsubaArgs),
+    /// A model or a fit as a Disney BRDF Explorer .brdf file (GLSL with a parameter block).
+    ExportBrdf(export_brdf::ExportBrdfArgs),
     /// Write a synthetic measurement of a model (MERL, Cornell, uniform or in-plane pattern).
     Synth(synth::SynthArgs),
     /// Describe a measured-data file: format, samples, coverage, value range.
@@ -79,6 +82,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Status> {
         Command::Check(a) => check::run(&a),
         Command::Fit(a) => fit::run(&a).map(|()| Status::Success),
         Command::ExportMitsuba(a) => export::run(&a).map(|()| Status::Success),
+        Command::ExportBrdf(a) => export_brdf::run(&a).map(|()| Status::Success),
         Command::Synth(a) => synth::run(&a).map(|()| Status::Success),
         Command::Info(a) => info::run(&a).map(|()| Status::Success),
         Command::Convert(a) => convert::run(&a).map(|()| Status::Success),
@@ -148,7 +152,7 @@ pub fn clap_error(e: &clap::Error) -> ExitCode {
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
         msg.push_str(
-            "; commands: list, eval, check, fit, export-mitsuba, synth, info, convert, bake, plot, bench, cost, demo",
+            "; commands: list, eval, check, fit, export-mitsuba, export-brdf, synth, info, convert, bake, plot, bench, cost, demo",
         );
     }
     if let Some(u) = usage {

@@ -1,0 +1,56 @@
+//! `brdfkit export-brdf MODEL|FIT.json [--variant V] [-p key=value]... [-o FILE.brdf]`: a model
+//! (its defaults, or -p values as the defaults) or a fit (its fitted values as the defaults)
+//! as a Disney BRDF Explorer `.brdf` file.
+
+use super::{emit, Usage};
+use anyhow::Result;
+use brdfkit::export::brdf::{brdf_file_for_fit, brdf_file_for_model};
+use brdfkit::fit::FitReport;
+use brdfkit::registry;
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug)]
+pub struct ExportBrdfArgs {
+    /// A model name (`brdfkit list`) or a fit file (`brdfkit fit ... -o FIT.json`).
+    #[arg(value_name = "MODEL|FIT.json")]
+    pub source: String,
+    /// A named variant of the model (the shaders implement the default variant only).
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// A parameter, key=value (repeatable), written as its default; overrides a fitted value.
+    #[arg(short = 'p', long = "param", value_name = "KEY=VALUE")]
+    pub params: Vec<String>,
+    /// Write to this file (atomically) instead of stdout.
+    #[arg(short = 'o', long, value_name = "FILE.brdf")]
+    pub output: Option<PathBuf>,
+}
+
+/// A source is a fit file when it names an existing file or ends in `.json`; otherwise a
+/// model name.
+fn is_fit_file(source: &str) -> bool {
+    let p = Path::new(source);
+    p.is_file() || p.extension().is_some_and(|e| e == "json")
+}
+
+pub fn run(args: &ExportBrdfArgs) -> Result<()> {
+    let kv = registry::parse_kv(&args.params)?;
+    let text = if is_fit_file(&args.source) {
+        let fit = FitReport::load(Path::new(&args.source))?;
+        if let Some(v) = &args.variant {
+            return Err(Usage(format!(
+                "--variant {v}: a fit file has its own variant ('{}'); --variant applies to a model name",
+                fit.variant
+            ))
+            .into());
+        }
+        brdf_file_for_fit(&fit, &kv)?
+    } else {
+        brdf_file_for_model(&args.source, args.variant.as_deref(), &kv)?
+    };
+    match &args.output {
+        Some(p) => brdfkit::data::atomic::write_bytes_atomic(p, text.as_bytes())?,
+        None => emit(&text)?,
+    }
+    Ok(())
+}

@@ -1,0 +1,31 @@
+// heidrich-seidel, normalized (src/model/heidrich_seidel.rs), fibres along the tangent X:
+// f_r = kd/pi + ks max(0, sin(wi,t) sin(wo,t) - cos(wi,t) cos(wo,t))^n / A(n),
+// A(n) = 2 sqrt(pi) Gamma((n+3)/2) / Gamma(n/2 + 2).
+
+// Gamma(y + 1/2) / Gamma(y) for y >= 1: shifted up to y >= 10 by Gamma(y+1/2)/Gamma(y) = y/(y+1/2) * Gamma(y+3/2)/Gamma(y+1),
+// then the asymptotic series sqrt(y) (1 - 1/(8y) + 1/(128y^2) + 5/(1024y^3) - 21/(32768y^4))
+// (relative error 1.5e-8 at y = 10). A difference of two lgamma values would cancel in
+// float32 (lgamma(5000) ~ 3.8e4 against a difference of ~ 4).
+float bk_gamma_half_ratio(float y)
+{
+    float p = 1.0;
+    for (int k = 0; k < 16 && y < 10.0; k++) {
+        p *= y / (y + 0.5);
+        y += 1.0;
+    }
+    float iy = 1.0 / y;
+    return p * sqrt(y) * (1.0 - iy * (1.0 / 8.0 - iy * (1.0 / 128.0 + iy * (5.0 / 1024.0
+        - iy * (21.0 / 32768.0)))));
+}
+
+vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)
+{
+    vec3 wi = bk_local(L, N, X, Y);
+    vec3 wo = bk_local(V, N, X, Y);
+    if (wi.z <= 0.0 || wo.z <= 0.0) return vec3(0.0);
+    // 1/A(n) with y = (n + 3)/2: A = 2 sqrt(pi) Gamma(y)/Gamma(y + 1/2).
+    float inv_a = bk_gamma_half_ratio(0.5 * (n + 3.0)) / (2.0 * sqrt(BK_PI));
+    // sin(w, t) = |(w.y, w.z)| for a unit w: no cancellation of sqrt(1 - dot(w, t)^2) near t.
+    float lobe = length(wi.yz) * length(wo.yz) - wi.x * wo.x;
+    return kd * (1.0 / BK_PI) + ks * (inv_a * pow(clamp(lobe, 0.0, 1.0), n));
+}
