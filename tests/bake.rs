@@ -1,12 +1,14 @@
 //! `brdfkit bake` through the library: the accuracy targets of issue 5, files on disk
 //! (EXR, PNG, manifest), bad input, and every GLSL snippet through glslangValidator.
 
+use brdfkit::geometry::hammersley;
 use brdfkit::lut::albedo::{bake_albedo_lut, AlbedoSettings};
-use brdfkit::lut::dfg::{bake_dfg, bake_dfg_lut, dfg_at, DfgSettings};
+use brdfkit::lut::dfg::{bake_dfg, bake_dfg_lut, dfg_at, dfg_with, DfgSettings, SamplePoints};
 use brdfkit::lut::io::{self, Format};
 use brdfkit::lut::normal_map::{bake_normal_map, NormalEncoding, NormalMethod};
-use brdfkit::lut::{cone, no_progress, toon, Lut, Manifest};
+use brdfkit::lut::{cone, no_progress, texel_centre, toon, Lut, Manifest};
 use brdfkit::microfacet::{Masking, Ndf};
+use glam::DVec2;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -42,22 +44,39 @@ fn dfg(ndf: Ndf, size: usize, samples: u32) -> Lut {
     bake_dfg_lut(&s, &no_progress).unwrap()
 }
 
-/// Issue 5's accuracy target: 128² × 1024 samples against a 16384-sample reference.
-///
-/// NOT met at 1024 samples, measured: the visible-normal weight G2/G1 lies in [0, 1] but
-/// falls to 0 steeply where the reflected direction nears the horizon, and 1024 Hammersley
-/// points resolve that edge to ~1.5e-3 at the worst texel (GGX: max 1.55e-3, RMS 2.3e-4;
-/// Beckmann at 32²: see below). The bounds asserted are the measured ones with a margin, and
-/// the 1e-3 target is asserted where it holds: from 4096 samples (GGX 5.4e-4).
+/// Issue 5's accuracy target: 128² × 1024 samples within 1e-3 (max abs, every channel) of
+/// a 16384-sample reference. Measured (docs/bake.md): max 3.7e-4, RMS 6.2e-5 with the
+/// remapped cap coordinate (`lut::dfg` docs); the plain centred Hammersley points of the
+/// previous estimator missed it (1.55e-3), which the second half checks, so the assertion
+/// can fail.
 #[test]
 fn dfg_ggx_128_at_1024_samples_against_16384() {
     let reference = dfg(Ndf::Ggx, 128, 16384);
     let (max, rms) = errors(&dfg(Ndf::Ggx, 128, 1024), &reference);
     println!("GGX 128²: 1024 vs 16384 samples: max abs {max:.3e}, RMS {rms:.3e}");
-    assert!(max < 2e-3 && rms < 3e-4, "max abs {max:e}, RMS {rms:e}");
-    let (max4096, _) = errors(&dfg(Ndf::Ggx, 128, 4096), &reference);
-    println!("GGX 128²: 4096 vs 16384 samples: max abs {max4096:.3e}");
-    assert!(max4096 < 1e-3, "4096 samples: max abs {max4096:e}");
+    assert!(max < 1e-3 && rms < 1.5e-4, "max abs {max:e}, RMS {rms:e}");
+    // The same check on the plain points (no remapping) fails.
+    let plain = SamplePoints::new(
+        (0..1024)
+            .map(|k| hammersley(k, 1024) + DVec2::splat(0.5 / 1024.0))
+            .collect(),
+    );
+    let mut worst: f64 = 0.0;
+    for j in 0..128 {
+        for i in 0..128 {
+            let (a, b) =
+                dfg_with(Ndf::Ggx, texel_centre(i, 128), texel_centre(j, 128), &plain).unwrap();
+            worst = worst
+                .max((a - f64::from(reference.get(i, j, 0))).abs())
+                .max((b - f64::from(reference.get(i, j, 1))).abs())
+                .max((a + b - f64::from(reference.get(i, j, 2))).abs());
+        }
+    }
+    println!("GGX 128²: plain points at 1024 vs 16384 samples: max abs {worst:.3e}");
+    assert!(
+        worst > 1e-3,
+        "the plain estimator now meets the target: {worst:e}"
+    );
 }
 
 /// Beckmann's visible-normal sampler inverts the slope CDF by Newton per sample (~50× the

@@ -19,8 +19,23 @@
 //! Heitz 2018 / Dupuy & Benyoub 2023) with the Hammersley points `geometry::hammersley`;
 //! the weight `f cos θi / pdf = G2/G1(wo)` lies in `[0, 1]`. Karis's original `D cos θh`
 //! sampling was tried first: its weight grows like `1/cos θo`, and at 1024 samples it missed
-//! the 16384-sample reference by 1.1e-2 near grazing (μ ≈ 0.07, r ≈ 0.57); visible normals
-//! meet 1e-3 (tests/bake.rs).
+//! the 16384-sample reference by 1.1e-2 near grazing (μ ≈ 0.07, r ≈ 0.57).
+//!
+//! GGX: the cap coordinate is remapped, `a = t²` with weight `2t` (`t = 1 − u.y`), before
+//! `z = a (1 + s) − s`. Where the error was: with plain points the worst texels were at
+//! mid N·V and smooth-to-medium roughness (128² × 1024: max 1.52e-3 at μ = 0.38, r = 0.25,
+//! RMS 2.3e-4, against a 65536-point reference). Two features of the integrand lie at the
+//! bottom of the cap (`a → 0`): the cap's pole, where `sin θ = sqrt(1 − z²)` behaves like
+//! `sqrt(a)` (a derivative singularity, for small α where `s → 1`), and the band of grazing
+//! normals whose reflection falls below the horizon, `a ≲ α/2` wide, where the weight drops
+//! to 0. Uniform `a` puts ~α n/2 points in that band; `a = t²` makes `sqrt(a) = t` smooth and
+//! puts ~sqrt(α/2) n there. Measured at 128² × 1024 against the same reference: max
+//! 3.70e-4 (RMS 6.2e-5). Tried and not taken (same test): the φ range halved by the
+//! table's mirror symmetry (1.80e-3), Owen-scrambled Sobol points, fixed or per texel
+//! (1.85e-3 to 3.3e-3), rank-1 lattices (1.75e-3 to 4.2e-3), 32 × 32 product grids
+//! (1.1e-2), `a = t³` (3.3e-4, no better than `t²` in RMS and less principled), smoothstep
+//! maps (6.5e-4). Beckmann's sampler inverts slope CDFs instead of a cap and keeps plain
+//! points.
 //!
 //! Axes (see [`super`]): `u = N·V` at `(i + 0.5)/W`, `v = r` at `(j + 0.5)/H`, row 0 the
 //! smoothest. GLSL: `shaders/dfg.glsl`.
@@ -79,8 +94,10 @@ pub struct SamplePoints {
     u: Vec<DVec2>,
     cos_phi: Vec<f64>,
     sin_phi: Vec<f64>,
-    /// `1 − u.y`.
-    one_minus_v: Vec<f64>,
+    /// The cap coordinate `a = g(1 − u.y)` of the GGX sampler (`z = a (1 + s) − s`).
+    cap: Vec<f64>,
+    /// `g'(1 − u.y)`, the Jacobian of the remapping, which weights the sample.
+    jacobian: Vec<f64>,
 }
 
 impl SamplePoints {
@@ -88,27 +105,37 @@ impl SamplePoints {
     /// spacing, `((k + 0.5)/n, radical_inverse(k) + 0.5/n)`. The plain set starts at `(0, 0)`
     /// and has mean `(n − 1)/(2n)` in each coordinate, an `O(1/n)` bias toward the centre of
     /// the visible-normal cap (unmasked normals): at 1024 points every texel came out high,
-    /// by up to 1.4e-3. Centring keeps the net structure and removes the bias.
+    /// by up to 1.4e-3. Centring keeps the net structure and removes the bias. The GGX cap
+    /// coordinate is `a = t²`, weighted `2t` (module docs).
     #[must_use]
     pub fn hammersley(n: u32) -> Self {
         let half = 0.5 / f64::from(n);
-        Self::new(
+        Self::with_cap_map(
             (0..n)
                 .map(|k| hammersley(k, n) + DVec2::splat(half))
                 .collect(),
+            |t| (t * t, 2.0 * t),
         )
     }
 
-    /// Any points in `[0, 1)²` (u.x → φ, u.y → the cap height).
+    /// Any points in `[0, 1)²` (u.x → φ, u.y → the cap height), without the remapping.
     #[must_use]
     pub fn new(u: Vec<DVec2>) -> Self {
+        Self::with_cap_map(u, |t| (t, 1.0))
+    }
+
+    /// Points whose GGX cap coordinate is `g(t)`, `t = 1 − u.y`, each sample weighted by
+    /// `g'(t)` (`g` returns both); `g` must map `[0, 1]` onto itself increasingly.
+    #[must_use]
+    pub fn with_cap_map(u: Vec<DVec2>, g: impl Fn(f64) -> (f64, f64)) -> Self {
         let (sin_phi, cos_phi) = u.iter().map(|p| (2.0 * PI * p.x).sin_cos()).unzip();
-        let one_minus_v: Vec<f64> = u.iter().map(|p| 1.0 - p.y).collect();
+        let (cap, jacobian) = u.iter().map(|p| g(1.0 - p.y)).unzip();
         SamplePoints {
             u,
             cos_phi,
             sin_phi,
-            one_minus_v,
+            cap,
+            jacobian,
         }
     }
 
@@ -190,23 +217,25 @@ fn integrate_ggx(mf: &Microfacet, wo: DVec3, pts: &SamplePoints) -> (f64, f64) {
         .try_normalize()
         .unwrap_or(DVec3::Z);
     let s = wo_std.z;
-    let one = |cp: f64, sp: f64, a: f64| {
+    let one = |cp: f64, sp: f64, a: f64, jac: f64| {
         // z uniform on the cap z > −s.
         let z = a * (1.0 + s) - s;
         let sin_theta = (1.0 - z * z).max(0.0).sqrt();
         let hs = DVec3::new(sin_theta * cp + wo_std.x, sin_theta * sp + wo_std.y, z + s);
         let h = DVec3::new(ax * hs.x, ay * hs.y, hs.z.max(0.0));
-        contribution(mf, wo, area_o, h * (1.0 / h.length()))
+        let (da, db) = contribution(mf, wo, area_o, h * (1.0 / h.length()));
+        (da * jac, db * jac)
     };
     // Four independent accumulators: a floating-point sum is not reassociated by the
     // compiler, so one accumulator would serialize the loop and keep it scalar.
     let (cp4, cp_rest) = pts.cos_phi.as_chunks::<4>();
     let (sp4, sp_rest) = pts.sin_phi.as_chunks::<4>();
-    let (a4, a_rest) = pts.one_minus_v.as_chunks::<4>();
+    let (a4, a_rest) = pts.cap.as_chunks::<4>();
+    let (j4, j_rest) = pts.jacobian.as_chunks::<4>();
     let (mut acc_a, mut acc_b) = ([0.0; 4], [0.0; 4]);
-    for ((cp, sp), a) in cp4.iter().zip(sp4).zip(a4) {
+    for (((cp, sp), a), jac) in cp4.iter().zip(sp4).zip(a4).zip(j4) {
         for l in 0..4 {
-            let (da, db) = one(cp[l], sp[l], a[l]);
+            let (da, db) = one(cp[l], sp[l], a[l], jac[l]);
             acc_a[l] += da;
             acc_b[l] += db;
         }
@@ -215,8 +244,8 @@ fn integrate_ggx(mf: &Microfacet, wo: DVec3, pts: &SamplePoints) -> (f64, f64) {
         (acc_a[0] + acc_a[1]) + (acc_a[2] + acc_a[3]),
         (acc_b[0] + acc_b[1]) + (acc_b[2] + acc_b[3]),
     );
-    for ((&cp, &sp), &a) in cp_rest.iter().zip(sp_rest).zip(a_rest) {
-        let (da, db) = one(cp, sp, a);
+    for (((&cp, &sp), &a), &jac) in cp_rest.iter().zip(sp_rest).zip(a_rest).zip(j_rest) {
+        let (da, db) = one(cp, sp, a, jac);
         scale += da;
         bias += db;
     }
@@ -317,7 +346,7 @@ pub fn bake_dfg(s: &DfgSettings, progress: Progress) -> Result<Baked> {
     .with_param("alpha", "roughness^2")
     .with_param(
         "sampling",
-        "centred Hammersley, h from the visible normals of wo (Microfacet::sample_wm)",
+        "centred Hammersley, h from the visible normals of wo (Microfacet::sample_wm); GGX: cap coordinate a = t^2, weight 2t",
     )
     .with_param("multiscatter", s.multiscatter);
     manifest.channels = channels;
@@ -354,7 +383,7 @@ mod tests {
             let wo = view_direction(mu);
             let wo_std = DVec3::new(alpha * wo.x, 0.0, wo.z).normalize();
             for k in 0..n as usize {
-                let z = pts.one_minus_v[k] * (1.0 + wo_std.z) - wo_std.z;
+                let z = pts.cap[k] * (1.0 + wo_std.z) - wo_std.z;
                 let st = (1.0 - z * z).max(0.0).sqrt();
                 let hs = DVec3::new(
                     st * pts.cos_phi[k] + wo_std.x,
@@ -362,7 +391,8 @@ mod tests {
                     z + wo_std.z,
                 );
                 let h = DVec3::new(alpha * hs.x, alpha * hs.y, hs.z.max(0.0)).normalize();
-                let want = mf.sample_wm(wo, pts.u[k]);
+                // The remapped cap coordinate a = 1 − u.y of the crate's sampler.
+                let want = mf.sample_wm(wo, DVec2::new(pts.u[k].x, 1.0 - pts.cap[k]));
                 assert!(
                     (h - want).length() < 1e-12,
                     "α={alpha} μ={mu} k={k}: {h} vs {want}"
@@ -372,10 +402,11 @@ mod tests {
             let fast = integrate_ggx(&mf, wo, &pts);
             let area_o = mf.smith_projected_area(wo);
             let (mut a, mut b) = (0.0, 0.0);
-            for &u in &pts.u {
+            for k in 0..n as usize {
+                let u = DVec2::new(pts.u[k].x, 1.0 - pts.cap[k]);
                 let (da, db) = contribution(&mf, wo, area_o, mf.sample_wm(wo, u));
-                a += da;
-                b += db;
+                a += pts.jacobian[k] * da;
+                b += pts.jacobian[k] * db;
             }
             let slow = (a / f64::from(n), b / f64::from(n));
             assert!((fast.0 - slow.0).abs() < 1e-12 && (fast.1 - slow.1).abs() < 1e-12);
