@@ -441,12 +441,14 @@ pub fn parse_brdf_file(what: &str, text: &str) -> Result<ExplorerFile> {
                             default: number(ln, "default", tokens.next())? != 0.0,
                             name,
                         },
-                        other => return Err(err(
-                            ln,
-                            format!(
+                        other => {
+                            return Err(err(
+                                ln,
+                                format!(
                                 "unknown parameter type '{other}'; expected float, color or bool"
                             ),
-                        )),
+                            ))
+                        }
                     };
                     if tokens.next().is_some() {
                         return Err(err(ln, "trailing text after the parameter".to_string()));
