@@ -25,7 +25,12 @@ vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)
     if (wi.z <= 0.0 || wo.z <= 0.0) return vec3(0.0);
     // 1/A(n) with y = (n + 3)/2: A = 2 sqrt(pi) Gamma(y)/Gamma(y + 1/2).
     float inv_a = bk_gamma_half_ratio(0.5 * (n + 3.0)) / (2.0 * sqrt(BK_PI));
-    // sin(w, t) = |(w.y, w.z)| for a unit w: no cancellation of sqrt(1 - dot(w, t)^2) near t.
-    float lobe = length(wi.yz) * length(wo.yz) - wi.x * wo.x;
+    // sin(w, t) = sqrt(1 - dot(w, t)^2) from w.x alone, as in Rust: at the lobe's peak
+    // (wo.x = -wi.x) the lobe is then sin^2 + x^2 = 1 to the last bit even for float32 inputs
+    // that are not exactly unit (|(w.y, w.z)| would leave 1 - 1e-7, which n = 1000 turns
+    // into 1e-4).
+    float sin_i = sqrt(max(1.0 - wi.x * wi.x, 0.0));
+    float sin_o = sqrt(max(1.0 - wo.x * wo.x, 0.0));
+    float lobe = sin_i * sin_o - wi.x * wo.x;
     return kd * (1.0 / BK_PI) + ks * (inv_a * pow(clamp(lobe, 0.0, 1.0), n));
 }
