@@ -26,11 +26,11 @@ pub struct ExportBrdfArgs {
     pub output: Option<PathBuf>,
 }
 
-/// A source is a fit file when it names an existing file or ends in `.json`; otherwise a
-/// model name.
+/// A source is a model when it is a registered name; otherwise a fit file when it names an
+/// existing file or ends in `.json`; anything else is reported as an unknown model.
 fn is_fit_file(source: &str) -> bool {
     let p = Path::new(source);
-    p.is_file() || p.extension().is_some_and(|e| e == "json")
+    registry::entry(source).is_err() && (p.is_file() || p.extension().is_some_and(|e| e == "json"))
 }
 
 pub fn run(args: &ExportBrdfArgs) -> Result<()> {
