@@ -80,14 +80,41 @@ fn dfg_ggx_128_at_1024_samples_against_16384() {
 }
 
 /// Beckmann's visible-normal sampler inverts the slope CDF by Newton per sample (~50× the
-/// GGX cost), so the test runs at 32²; at 128² the measured max abs error was 3.1e-3
-/// (RMS 2.2e-4) at 1024 samples.
+/// GGX cost), so the test runs at 32². With smoothstep on both sampler coordinates
+/// (`lut::dfg` docs) the 1e-3 target holds; with the plain points it did not (1.9e-3 at 32²,
+/// 3.1e-3 at 128²), which the second half checks.
 #[test]
 fn dfg_beckmann_32_at_1024_samples_against_16384() {
     let reference = dfg(Ndf::Beckmann, 32, 16384);
     let (max, rms) = errors(&dfg(Ndf::Beckmann, 32, 1024), &reference);
     println!("Beckmann 32²: 1024 vs 16384 samples: max abs {max:.3e}, RMS {rms:.3e}");
-    assert!(max < 4e-3 && rms < 5e-4, "max abs {max:e}, RMS {rms:e}");
+    assert!(max < 1e-3 && rms < 1.5e-4, "max abs {max:e}, RMS {rms:e}");
+    let plain = SamplePoints::new(
+        (0..1024)
+            .map(|k| hammersley(k, 1024) + DVec2::splat(0.5 / 1024.0))
+            .collect(),
+    );
+    let mut worst: f64 = 0.0;
+    for j in 0..32 {
+        for i in 0..32 {
+            let (a, b) = dfg_with(
+                Ndf::Beckmann,
+                texel_centre(i, 32),
+                texel_centre(j, 32),
+                &plain,
+            )
+            .unwrap();
+            worst = worst
+                .max((a - f64::from(reference.get(i, j, 0))).abs())
+                .max((b - f64::from(reference.get(i, j, 1))).abs())
+                .max((a + b - f64::from(reference.get(i, j, 2))).abs());
+        }
+    }
+    println!("Beckmann 32²: plain points at 1024 vs 16384 samples: max abs {worst:.3e}");
+    assert!(
+        worst > 1e-3,
+        "the plain estimator now meets the target: {worst:e}"
+    );
 }
 
 /// Writes the DFG sweep table of docs/bake.md (release build, a few minutes):

@@ -34,8 +34,14 @@
 //! table's mirror symmetry (1.80e-3), Owen-scrambled Sobol points, fixed or per texel
 //! (1.85e-3 to 3.3e-3), rank-1 lattices (1.75e-3 to 4.2e-3), 32 × 32 product grids
 //! (1.1e-2), `a = t³` (3.3e-4, no better than `t²` in RMS and less principled), smoothstep
-//! maps (6.5e-4). Beckmann's sampler inverts slope CDFs instead of a cap and keeps plain
-//! points.
+//! maps (6.5e-4).
+//!
+//! Beckmann: the sampler inverts the visible-slope CDFs, so `u.x, u.y → 0, 1` map to slopes
+//! `→ ±∞` and the integrand has steep ends on all four sides of the square. Both coordinates
+//! go through smoothstep `g(t) = 3t² − 2t³` (weight `g'(u.x) g'(u.y)`), flat at both ends.
+//! Measured at 32² × 1024 against 65536 points: plain max 1.90e-3 (RMS 2.2e-4), smoothstep
+//! on both 3.91e-4 (7.4e-5); on u.y only 8.5e-4, on u.x only 1.0e-3, quintic smoothstep
+//! 4.6e-4, `t²` at either end alone 1.2e-3 to 3.6e-3.
 //!
 //! Axes (see [`super`]): `u = N·V` at `(i + 0.5)/W`, `v = r` at `(j + 0.5)/H`, row 0 the
 //! smoothest. GLSL: `shaders/dfg.glsl`.
@@ -98,6 +104,25 @@ pub struct SamplePoints {
     cap: Vec<f64>,
     /// `g'(1 − u.y)`, the Jacobian of the remapping, which weights the sample.
     jacobian: Vec<f64>,
+    /// The points of the Beckmann sampler after its remapping of both coordinates.
+    slopes: Vec<DVec2>,
+    /// Their Jacobians.
+    slope_weight: Vec<f64>,
+}
+
+/// `(g(t), g'(t))` of the identity.
+fn identity(t: f64) -> (f64, f64) {
+    (t, 1.0)
+}
+
+/// The GGX cap map `a = t²` (module docs).
+fn square(t: f64) -> (f64, f64) {
+    (t * t, 2.0 * t)
+}
+
+/// Smoothstep `3t² − 2t³`, flat at both ends: the Beckmann map of each coordinate.
+fn smoothstep(t: f64) -> (f64, f64) {
+    (t * t * (3.0 - 2.0 * t), 6.0 * t * (1.0 - t))
 }
 
 impl SamplePoints {
@@ -106,36 +131,61 @@ impl SamplePoints {
     /// and has mean `(n − 1)/(2n)` in each coordinate, an `O(1/n)` bias toward the centre of
     /// the visible-normal cap (unmasked normals): at 1024 points every texel came out high,
     /// by up to 1.4e-3. Centring keeps the net structure and removes the bias. The GGX cap
-    /// coordinate is `a = t²`, weighted `2t` (module docs).
+    /// coordinate is `a = t²`, weighted `2t`; the Beckmann sampler's coordinates go through
+    /// smoothstep (module docs).
     #[must_use]
     pub fn hammersley(n: u32) -> Self {
         let half = 0.5 / f64::from(n);
-        Self::with_cap_map(
+        Self::with_maps(
             (0..n)
                 .map(|k| hammersley(k, n) + DVec2::splat(half))
                 .collect(),
-            |t| (t * t, 2.0 * t),
+            square,
+            smoothstep,
         )
     }
 
-    /// Any points in `[0, 1)²` (u.x → φ, u.y → the cap height), without the remapping.
+    /// Any points in `[0, 1)²` (u.x → φ, u.y → the cap height), without remapping.
     #[must_use]
     pub fn new(u: Vec<DVec2>) -> Self {
-        Self::with_cap_map(u, |t| (t, 1.0))
+        Self::with_maps(u, identity, identity)
     }
 
-    /// Points whose GGX cap coordinate is `g(t)`, `t = 1 − u.y`, each sample weighted by
-    /// `g'(t)` (`g` returns both); `g` must map `[0, 1]` onto itself increasingly.
+    /// Points with the GGX cap coordinate `cap(t)`, `t = 1 − u.y`, and the Beckmann
+    /// sampler's coordinates `slope(u.x)`, `slope(u.y)`; each map returns `(g(t), g'(t))`,
+    /// must map `[0, 1]` onto itself increasingly, and its `g'` weights the sample.
     #[must_use]
-    pub fn with_cap_map(u: Vec<DVec2>, g: impl Fn(f64) -> (f64, f64)) -> Self {
+    pub fn with_maps(
+        u: Vec<DVec2>,
+        cap: impl Fn(f64) -> (f64, f64),
+        slope: impl Fn(f64) -> (f64, f64),
+    ) -> Self {
         let (sin_phi, cos_phi) = u.iter().map(|p| (2.0 * PI * p.x).sin_cos()).unzip();
-        let (cap, jacobian) = u.iter().map(|p| g(1.0 - p.y)).unzip();
+        let (cap_a, jacobian) = u.iter().map(|p| cap(1.0 - p.y)).unzip();
+        let (slopes, mut slope_weight): (Vec<DVec2>, Vec<f64>) = u
+            .iter()
+            .map(|p| {
+                let ((x, wx), (y, wy)) = (slope(p.x), slope(p.y));
+                (DVec2::new(x, y), wx * wy)
+            })
+            .unzip();
+        // Normalized to mean 1, so that a constant integrates exactly: the product of two
+        // smoothsteps' g' over the Hammersley pairs has mean 1 + 9.8e-4 at 256 points and
+        // 1 + 9.8e-5 at 1024 (the cap's 2t has mean 1 exactly at the centred points).
+        let mean = slope_weight.iter().sum::<f64>() / slope_weight.len().max(1) as f64;
+        if mean > 0.0 {
+            for w in &mut slope_weight {
+                *w /= mean;
+            }
+        }
         SamplePoints {
             u,
             cos_phi,
             sin_phi,
-            cap,
+            cap: cap_a,
             jacobian,
+            slopes,
+            slope_weight,
         }
     }
 
@@ -193,10 +243,10 @@ fn integrate(mf: &Microfacet, mu: f64, pts: &SamplePoints) -> (f64, f64) {
         _ => {
             let area_o = mf.smith_projected_area(wo);
             let (mut scale, mut bias) = (0.0, 0.0);
-            for &u in &pts.u {
+            for (&u, &w) in pts.slopes.iter().zip(&pts.slope_weight) {
                 let (a, b) = contribution(mf, wo, area_o, mf.sample_wm(wo, u));
-                scale += a;
-                bias += b;
+                scale += w * a;
+                bias += w * b;
             }
             let n = pts.len() as f64;
             (scale / n, bias / n)
@@ -346,7 +396,7 @@ pub fn bake_dfg(s: &DfgSettings, progress: Progress) -> Result<Baked> {
     .with_param("alpha", "roughness^2")
     .with_param(
         "sampling",
-        "centred Hammersley, h from the visible normals of wo (Microfacet::sample_wm); GGX: cap coordinate a = t^2, weight 2t",
+        "centred Hammersley, h from the visible normals of wo (Microfacet::sample_wm); GGX: cap coordinate a = t^2, weight 2t; Beckmann: smoothstep on both coordinates, weight g'(u.x) g'(u.y)",
     )
     .with_param("multiscatter", s.multiscatter);
     manifest.channels = channels;
