@@ -10,6 +10,7 @@ pub mod cost;
 pub mod demo;
 pub mod eval;
 pub mod export;
+pub mod export_brdf;
 pub mod fit;
 pub mod info;
 pub mod list;
@@ -42,6 +43,8 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// A fit file as a Mitsuba 3 BSDF (XML snippet, or a load_dict dict with --dict).
     ExportMitsuba(export::ExportMitsubaArgs),
+    /// A model or a fit as a Disney BRDF Explorer .brdf file (GLSL with a parameter block).
+    ExportBrdf(export_brdf::ExportBrdfArgs),
     /// Write a synthetic measurement of a model (MERL, Cornell, uniform or in-plane pattern).
     Synth(synth::SynthArgs),
     /// Describe a measured-data file: format, samples, coverage, value range.
@@ -83,6 +86,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Status> {
         Command::Check(a) => check::run(&a),
         Command::Fit(a) => fit::run(&a).map(|()| Status::Success),
         Command::ExportMitsuba(a) => export::run(&a).map(|()| Status::Success),
+        Command::ExportBrdf(a) => export_brdf::run(&a).map(|()| Status::Success),
         Command::Synth(a) => synth::run(&a).map(|()| Status::Success),
         Command::Info(a) => info::run(&a).map(|()| Status::Success),
         Command::Convert(a) => convert::run(&a).map(|()| Status::Success),
@@ -153,7 +157,7 @@ pub fn clap_error(e: &clap::Error) -> ExitCode {
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
         msg.push_str(
-            "; commands: list, eval, check, fit, export-mitsuba, synth, info, convert, bake, render, plot, bench, cost, demo",
+            "; commands: list, eval, check, fit, export-mitsuba, export-brdf, synth, info, convert, bake, render, plot, bench, cost, demo",
         );
     }
     if let Some(u) = usage {
