@@ -1,21 +1,63 @@
-//! `brdfkit eval MODEL [--variant V] [-p key=value]... --wi THETA,PHI --wo THETA,PHI [--deg]
-//! [--json]`: f_r per RGB channel at one direction pair.
+//! `brdfkit eval`: f_r per RGB channel (1/sr, no cosine) of a model, a fit file or a measured
+//! source, at one direction pair (`--wi THETA,PHI --wo THETA,PHI`) or at many (`--dirs FILE`).
+//!
+//! | source | how |
+//! |---|---|
+//! | `MODEL [--variant V] [-p key=value]...` | the registry (`brdfkit list`) |
+//! | `--fit FIT.json [-p ...]` | the model and values of a fit file; `-p` overrides them |
+//! | `--data FILE` | a measured source: RGL `.bsdf` (its own interpolant), MERL `.binary` (nearest bin, or `--interpolate`), Cornell `.brdf` (its scattered-data interpolant, D65), NBRDF weights (`--material NAME`) |
+//!
+//! **DIRS file** (`--dirs FILE`, `-` for stdin): one direction pair per line as six
+//! comma-separated numbers `wi.x,wi.y,wi.z,wo.x,wo.y,wo.z`, unit vectors (length within
+//! [`UNIT_TOLERANCE`] of 1) in the local frame (normal +z, tangent x); blank lines and lines
+//! starting with `#` are skipped. Directions below the horizon are allowed (f_r = 0). The
+//! batch goes through the model's rayon `eval_batch`. With `--json` the output is one object
+//! with `values: [[r, g, b], ...]` in input order; without, one `r g b` line per pair.
 
 use super::{emit, variant_name, Status, Usage};
+use brdfkit::data::cornell::CornellBrdf;
+use brdfkit::data::format::{detect, Format};
+use brdfkit::data::merl::{MerlBrdf, MerlLookup, MerlTable};
+use brdfkit::data::nbrdf::{NbrdfBrdf, NbrdfFile};
+use brdfkit::data::rgl::RglBsdf;
 use brdfkit::geometry::spherical_direction;
 use brdfkit::model::params::{unpack, ParamKind};
-use brdfkit::registry;
+use brdfkit::spectral::Illuminant;
+use brdfkit::{registry, Brdf, Rgb};
 use clap::Args;
+use glam::DVec3;
 use serde_json::{json, Map, Value};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// How far from 1 the length of a direction in a DIRS file may be.
+pub const UNIT_TOLERANCE: f64 = 1e-6;
+
+const DIRS_HELP: &str = "DIRS file: one pair per line, six comma-separated numbers \
+wi.x,wi.y,wi.z,wo.x,wo.y,wo.z (unit vectors, |len - 1| <= 1e-6; normal +z, tangent x); \
+blank lines and lines starting with # are skipped; '-' reads stdin. Output: with --json one \
+object whose \"values\" holds [r, g, b] per pair in input order; without, one 'r g b' line \
+per pair. Measured sources (--data): RGL .bsdf, MERL .binary, Cornell .brdf, NBRDF weights \
+(--material).";
 
 #[derive(Debug, Args)]
+#[command(after_help = DIRS_HELP)]
 pub struct EvalArgs {
-    /// The model (see `brdfkit list`); optional with --fit.
-    #[arg(required_unless_present = "fit")]
+    /// The model (see `brdfkit list`); not with --data, optional with --fit.
+    #[arg(required_unless_present_any = ["fit", "data"], conflicts_with = "data")]
     pub model: Option<String>,
     /// Evaluate the model of a fit file (`brdfkit fit ... -o FIT.json`); -p overrides its values.
-    #[arg(long, value_name = "FIT.json")]
-    pub fit: Option<std::path::PathBuf>,
+    #[arg(long, value_name = "FIT.json", conflicts_with = "data")]
+    pub fit: Option<PathBuf>,
+    /// Evaluate a measured source: RGL .bsdf, MERL .binary, Cornell .brdf or NBRDF weights.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["variant", "params"])]
+    pub data: Option<PathBuf>,
+    /// The material of an NBRDF weights file (with --data).
+    #[arg(long, requires = "data")]
+    pub material: Option<String>,
+    /// MERL tables: trilinear interpolation between bin centres instead of the nearest bin.
+    #[arg(long, requires = "data")]
+    pub interpolate: bool,
     /// A named variant (default: the model's default form).
     #[arg(long)]
     pub variant: Option<String>,
@@ -23,13 +65,18 @@ pub struct EvalArgs {
     #[arg(short = 'p', long = "param", value_name = "KEY=VALUE")]
     pub params: Vec<String>,
     /// Light direction θ,φ (radians unless --deg).
-    #[arg(long, value_name = "THETA,PHI", value_parser = parse_angles, allow_hyphen_values = true)]
-    pub wi: (f64, f64),
+    #[arg(long, value_name = "THETA,PHI", value_parser = parse_angles, allow_hyphen_values = true,
+          required_unless_present = "dirs", conflicts_with = "dirs")]
+    pub wi: Option<(f64, f64)>,
     /// View direction θ,φ (radians unless --deg).
-    #[arg(long, value_name = "THETA,PHI", value_parser = parse_angles, allow_hyphen_values = true)]
-    pub wo: (f64, f64),
+    #[arg(long, value_name = "THETA,PHI", value_parser = parse_angles, allow_hyphen_values = true,
+          required_unless_present = "dirs", conflicts_with = "dirs")]
+    pub wo: Option<(f64, f64)>,
+    /// Many direction pairs from a file (see below; '-' for stdin), evaluated in one batch.
+    #[arg(long, value_name = "DIRS")]
+    pub dirs: Option<String>,
     /// Read the angles in degrees.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "dirs")]
     pub deg: bool,
     /// Print a JSON object.
     #[arg(long)]
@@ -52,7 +99,7 @@ fn parse_angles(text: &str) -> Result<(f64, f64), String> {
 }
 
 /// The direction of `(θ, φ)`, checking `θ ∈ [0, π]` (below the horizon is allowed: f_r = 0).
-fn direction(flag: &str, (theta, phi): (f64, f64), deg: bool) -> anyhow::Result<glam::DVec3> {
+fn direction(flag: &str, (theta, phi): (f64, f64), deg: bool) -> anyhow::Result<DVec3> {
     let (t, p) = if deg {
         (theta.to_radians(), phi.to_radians())
     } else {
@@ -69,7 +116,132 @@ fn direction(flag: &str, (theta, phi): (f64, f64), deg: bool) -> anyhow::Result<
     Ok(spherical_direction(t, p))
 }
 
-pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
+/// Parses a DIRS text (see the module docs); `name` is the file in error messages.
+pub fn parse_dirs(name: &str, text: &str) -> Result<Vec<[DVec3; 2]>, Usage> {
+    const FIELDS: [&str; 6] = ["wi.x", "wi.y", "wi.z", "wo.x", "wo.y", "wo.z"];
+    let mut pairs = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let at = |msg: String| Usage(format!("{name}:{}: {msg}", i + 1));
+        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cols.len() != 6 {
+            return Err(at(format!(
+                "expected 6 comma-separated numbers wi.x,wi.y,wi.z,wo.x,wo.y,wo.z, got {} fields",
+                cols.len()
+            )));
+        }
+        let mut v = [0.0; 6];
+        for (k, (c, field)) in cols.iter().zip(FIELDS).enumerate() {
+            v[k] = c
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    at(format!(
+                        "field {field}: expected a finite number, got '{c}'"
+                    ))
+                })?;
+        }
+        let wi = DVec3::new(v[0], v[1], v[2]);
+        let wo = DVec3::new(v[3], v[4], v[5]);
+        for (w, which) in [(wi, "wi"), (wo, "wo")] {
+            let len = w.length();
+            if (len - 1.0).abs() > UNIT_TOLERANCE {
+                return Err(at(format!(
+                    "{which} has length {len}, expected a unit vector (within {UNIT_TOLERANCE:e})"
+                )));
+            }
+        }
+        pairs.push([wi, wo]);
+    }
+    if pairs.is_empty() {
+        return Err(Usage(format!(
+            "{name}: no direction pairs (expected lines of wi.x,wi.y,wi.z,wo.x,wo.y,wo.z)"
+        )));
+    }
+    Ok(pairs)
+}
+
+/// Reads the DIRS file or stdin (`-`).
+fn read_dirs(arg: &str) -> anyhow::Result<Vec<[DVec3; 2]>> {
+    let text = if arg == "-" {
+        let mut s = String::new();
+        std::io::stdin()
+            .read_to_string(&mut s)
+            .map_err(|e| brdfkit::Error::io("<stdin>", e))?;
+        s
+    } else {
+        std::fs::read_to_string(arg).map_err(|e| brdfkit::Error::io(arg, e))?
+    };
+    let name = if arg == "-" { "<stdin>" } else { arg };
+    Ok(parse_dirs(name, &text)?)
+}
+
+/// A measured source as a [`Brdf`], for the formats that define f_r at any direction pair.
+fn open_data(
+    path: &Path,
+    material: Option<&str>,
+    interpolate: bool,
+) -> anyhow::Result<Box<dyn Brdf>> {
+    let format = detect(path)?;
+    if material.is_some() && format != Format::Nbrdf {
+        return Err(Usage(format!(
+            "{}: --material applies to NBRDF weights files, this is a {} file",
+            path.display(),
+            format.name()
+        ))
+        .into());
+    }
+    if interpolate && format != Format::Merl {
+        return Err(Usage(format!(
+            "{}: --interpolate applies to MERL tables, this is a {} file",
+            path.display(),
+            format.name()
+        ))
+        .into());
+    }
+    let brdf: Box<dyn Brdf> = match format {
+        Format::Rgl => Box::new(RglBsdf::open(path)?),
+        Format::Merl => {
+            let lookup = if interpolate {
+                MerlLookup::Interpolated
+            } else {
+                MerlLookup::Nearest
+            };
+            Box::new(MerlBrdf::new(MerlTable::read(path)?, lookup))
+        }
+        Format::Cornell => Box::new(CornellBrdf::open(path, Illuminant::D65)?),
+        Format::Nbrdf => {
+            let file = NbrdfFile::read(path)?;
+            let name = material.ok_or_else(|| {
+                Usage(format!(
+                    "{}: an NBRDF file holds {} materials; pick one with --material NAME",
+                    path.display(),
+                    file.materials.len()
+                ))
+            })?;
+            Box::new(NbrdfBrdf::new(file.material(name)?))
+        }
+        other => {
+            return Err(Usage(format!(
+                "{}: a {} file is a list of samples, not a function of (wi, wo); --data takes rgl, merl, cornell or nbrdf",
+                path.display(),
+                other.name()
+            ))
+            .into())
+        }
+    };
+    Ok(brdf)
+}
+
+/// The model a command line names (registry, fit file or measured source).
+fn build(args: &EvalArgs) -> anyhow::Result<Box<dyn Brdf>> {
+    if let Some(path) = &args.data {
+        return open_data(path, args.material.as_deref(), args.interpolate);
+    }
     let user_kv = registry::parse_kv(&args.params)?;
     let model = match &args.fit {
         Some(path) => {
@@ -103,13 +275,13 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
             registry::build(name, args.variant.as_deref(), &user_kv)?
         }
     };
-    let wi = direction("--wi", args.wi, args.deg)?;
-    let wo = direction("--wo", args.wo, args.deg)?;
-    let value = model.eval(wi, wo);
-    let info = model.info();
+    Ok(model)
+}
 
+/// The model's parameters and choices as JSON maps (empty for measured sources).
+fn describe(model: &dyn Brdf) -> anyhow::Result<(Map<String, Value>, Map<String, Value>)> {
     let specs = model.param_specs();
-    let named = unpack(info.name, &specs, &model.params())?;
+    let named = unpack(model.info().name, &specs, &model.params())?;
     let mut params = Map::new();
     for (spec, v) in specs.iter().zip(&named) {
         let jv = match spec.kind {
@@ -123,9 +295,52 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
         .into_iter()
         .map(|(k, v)| (k.to_string(), Value::String(v)))
         .collect();
+    Ok((params, choices))
+}
+
+pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
+    let model = build(args)?;
+    let info = model.info();
+    let (params, choices) = describe(model.as_ref())?;
+    let source = args.data.as_ref().map(|p| p.display().to_string());
+
+    if let Some(dirs) = &args.dirs {
+        let pairs = read_dirs(dirs)?;
+        let mut values = vec![Rgb::ZERO; pairs.len()];
+        model.eval_batch(&pairs, &mut values);
+        let text = if args.json {
+            let rows: Vec<[f64; 3]> = values.iter().map(|v| v.to_array()).collect();
+            let obj = json!({
+                "model": info.name,
+                "variant": variant_name(info.variant),
+                "source": source,
+                "params": params,
+                "choices": choices,
+                "count": pairs.len(),
+                "values": rows,
+            });
+            serde_json::to_string(&obj)? + "\n"
+        } else {
+            let mut s = String::with_capacity(pairs.len() * 48);
+            for v in &values {
+                s.push_str(&format!("{:.9e} {:.9e} {:.9e}\n", v.x, v.y, v.z));
+            }
+            s
+        };
+        emit(&text)?;
+        return Ok(Status::Success);
+    }
+
+    // clap guarantees --wi and --wo without --dirs.
+    let (Some(wi), Some(wo)) = (args.wi, args.wo) else {
+        return Err(Usage("--wi and --wo (or --dirs FILE) are required".into()).into());
+    };
+    let wi = direction("--wi", wi, args.deg)?;
+    let wo = direction("--wo", wo, args.deg)?;
+    let value = model.eval(wi, wo);
 
     if args.json {
-        let obj = json!({
+        let mut obj = json!({
             "model": info.name,
             "variant": variant_name(info.variant),
             "params": params,
@@ -134,6 +349,9 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
             "wo": wo.to_array(),
             "value": value.to_array(),
         });
+        if let Some(s) = source {
+            obj["source"] = json!(s);
+        }
         emit(&(serde_json::to_string_pretty(&obj)? + "\n"))?;
     } else {
         let mut p: Vec<String> = params.iter().map(|(k, v)| format!("{k}={v}")).collect();
@@ -142,15 +360,47 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
                 .iter()
                 .map(|(k, v)| format!("{k}={}", v.as_str().unwrap_or(""))),
         );
+        let what = source.unwrap_or_else(|| p.join(" "));
         emit(&format!(
             "{} ({}) {}\nf_r = {:.6e} {:.6e} {:.6e} 1/sr\n",
             info.name,
             variant_name(info.variant),
-            p.join(" "),
+            what,
             value.x,
             value.y,
             value.z
         ))?;
     }
     Ok(Status::Success)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dirs_parse_comments_blank_lines_and_pairs() {
+        let text = "# wi, wo\n0,0,1, 0,0,1\n\n0.6,0,0.8,-0.6,0,0.8\n";
+        let p = parse_dirs("d.csv", text).unwrap();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p[1][0], DVec3::new(0.6, 0.0, 0.8));
+        assert_eq!(p[1][1], DVec3::new(-0.6, 0.0, 0.8));
+    }
+
+    #[test]
+    fn dirs_errors_name_file_line_and_field() {
+        let e = parse_dirs("d.csv", "0,0,1,0,0,1\n0,0,1,0,x,1\n").unwrap_err();
+        assert_eq!(
+            e.0,
+            "d.csv:2: field wo.y: expected a finite number, got 'x'"
+        );
+        let e = parse_dirs("d.csv", "0,0,1,0,0\n").unwrap_err();
+        assert!(e.0.starts_with("d.csv:1: expected 6"), "{}", e.0);
+        let e = parse_dirs("d.csv", "0,0,1,0,0,2\n").unwrap_err();
+        assert!(e.0.starts_with("d.csv:1: wo has length 2"), "{}", e.0);
+        let e = parse_dirs("d.csv", "0,0,1,0,0,inf\n").unwrap_err();
+        assert!(e.0.contains("field wo.z"), "{}", e.0);
+        let e = parse_dirs("d.csv", "# nothing\n").unwrap_err();
+        assert!(e.0.contains("no direction pairs"), "{}", e.0);
+    }
 }

@@ -13,6 +13,7 @@ pub mod fit;
 pub mod info;
 pub mod list;
 pub mod plot;
+pub mod probe;
 pub mod synth;
 
 use clap::{Parser, Subcommand};
@@ -32,7 +33,7 @@ pub struct Cli {
 pub enum Command {
     /// List models, variants, claims, parameters (range, default, scale) and choices.
     List(list::ListArgs),
-    /// Evaluate f_r (1/sr, per RGB channel) of a model at one direction pair.
+    /// Evaluate f_r (1/sr, per RGB channel) of a model, fit or measured file at one pair or a batch (--dirs).
     Eval(eval::EvalArgs),
     /// Check reciprocity, energy, NDF/furnace, sampling (χ²) and finiteness.
     Check(check::CheckArgs),
@@ -50,6 +51,8 @@ pub enum Command {
     Bake(bake::BakeArgs),
     /// Plots: polar lobes, (θh, θd) slices, albedo curves, fit comparisons, cost curves.
     Plot(plot::PlotArgs),
+    /// The library's conversions and lookups at given inputs, as JSON (for cross-checks).
+    Probe(probe::ProbeArgs),
     /// Batch-evaluation throughput of models.
     Bench(bench::BenchArgs),
     /// What each cheaper form of a term costs in time and in accuracy.
@@ -84,6 +87,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Status> {
         Command::Convert(a) => convert::run(&a).map(|()| Status::Success),
         Command::Bake(a) => bake::run(&a).map(|()| Status::Success),
         Command::Plot(a) => plot::run(&a).map(|()| Status::Success),
+        Command::Probe(a) => probe::run(&a).map(|()| Status::Success),
         Command::Bench(a) => bench::run(&a).map(|()| Status::Success),
         Command::Cost(a) => cost::run(&a).map(|()| Status::Success),
         Command::Demo(a) => demo::run(&a),
@@ -148,7 +152,7 @@ pub fn clap_error(e: &clap::Error) -> ExitCode {
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
         msg.push_str(
-            "; commands: list, eval, check, fit, export-mitsuba, synth, info, convert, bake, plot, bench, cost, demo",
+            "; commands: list, eval, check, fit, export-mitsuba, synth, info, convert, bake, plot, probe, bench, cost, demo",
         );
     }
     if let Some(u) = usage {
