@@ -1,0 +1,103 @@
+"""brdfkit's colour pipeline against colour-science 0.4.7, all within 1e-4 (absolute, on
+values of order 1):
+
+- every Cornell spectrum → XYZ (CIE 1931 2°, D65, 400–700 nm / 10 nm, white Y = 1) → linear
+  sRGB (IEC 61966-2-1 matrix, no adaptation), from `brdfkit probe colour` (the reader's RGB);
+- the spectral normal-incidence F0 of gold, silver, copper and aluminium: R(λ) from the n, k
+  tables (the textbook ((n−1)² + k²)/((n+1)² + k²), the one formula written here) through
+  colour-science, against `brdfkit probe conductor` and the compiled-in presets;
+- the sRGB transfer functions (`spectral::srgb_encode`, `srgb_decode`, the 8-bit codes).
+"""
+import numpy as np
+import pytest
+
+from conftest import SHARED, brdfkit_json, record
+
+colour = pytest.importorskip("colour", reason="colour-science is in tests/python/requirements.txt")
+
+TOL = 1e-4
+SHAPE = colour.SpectralShape(400, 700, 10)
+CMFS = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"].copy().align(SHAPE)
+D65 = colour.SDS_ILLUMINANTS["D65"].copy().align(SHAPE)
+SRGB = colour.RGB_COLOURSPACES["sRGB"]
+
+
+def reference_xyz(spectra, wavelengths):
+    """colour-science's XYZ of reflectance spectra (rows) on `wavelengths`, scaled to Y(white) = 1."""
+    assert np.allclose(wavelengths, SHAPE.wavelengths), wavelengths
+    return colour.msds_to_XYZ(np.asarray(spectra, dtype=float), CMFS, D65, method="Integration", shape=SHAPE) / 100.0
+
+
+def reference_rgb(xyz):
+    return colour.XYZ_to_RGB(xyz, SRGB, illuminant=None, chromatic_adaptation_transform=None, apply_cctf_encoding=False)
+
+
+CORNELL = sorted((SHARED / "cornell").glob("*.brdf"))
+
+
+@pytest.mark.parametrize("path", CORNELL, ids=[p.stem for p in CORNELL])
+def test_cornell_spectra_to_linear_srgb(path):
+    ours = brdfkit_json("probe", "colour", path)
+    xyz = reference_xyz(ours["spectra"], ours["wavelengths_nm"])
+    rgb = reference_rgb(xyz)
+    n = len(ours["spectra"])
+    record(f"colour-science XYZ, Cornell {path.stem}", f"`probe colour {path.name}` XYZ vs colour.msds_to_XYZ (D65, 400–700/10)",
+           n, TOL, float(np.max(np.abs(np.array(ours["xyz"]) - xyz))), metric="absolute")
+    record(f"colour-science linear sRGB, Cornell {path.stem}", f"Cornell reader's RGB of `{path.name}` vs colour.XYZ_to_RGB (sRGB, no adaptation)",
+           n, TOL, float(np.max(np.abs(np.array(ours["linear_srgb"]) - rgb))), metric="absolute")
+
+
+def read_nk(path):
+    """The tabulated n k rows of a refractiveindex.info file (λ µm, n, k)."""
+    rows, inside = [], False
+    for line in path.read_text().splitlines():
+        if line.strip().startswith("data:"):
+            inside = True
+            continue
+        if inside:
+            parts = line.split()
+            if len(parts) == 3:
+                try:
+                    rows.append([float(x) for x in parts])
+                    continue
+                except ValueError:
+                    pass
+            if rows:
+                break
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("metal", ["gold", "silver", "copper", "aluminium"])
+def test_conductor_f0(metal):
+    ours = brdfkit_json("probe", "conductor", metal, "--spectral-dir", SHARED / "spectral")
+    nk = read_nk(SHARED / "spectral" / ours["file"].split("/")[-1])
+    lam = np.array(ours["wavelengths_nm"]) * 1e-3
+    n = np.interp(lam, nk[:, 0], nk[:, 1])
+    k = np.interp(lam, nk[:, 0], nk[:, 2])
+    refl = ((n - 1) ** 2 + k**2) / ((n + 1) ** 2 + k**2)
+    f0 = reference_rgb(reference_xyz(refl[None, :], ours["wavelengths_nm"])[0])
+    err_r = float(np.max(np.abs(np.array(ours["reflectance"]) - refl)))
+    err_f0 = float(np.max(np.abs(np.array(ours["f0_linear_srgb"]) - f0)))
+    err_preset = float(np.max(np.abs(np.array(ours["preset"]["f0"]) - f0)))
+    record(f"colour-science conductor R(λ) {metal}", f"R(λ) at normal incidence from `{ours['file'].split('/')[-1]}` vs ((n−1)²+k²)/((n+1)²+k²)", len(lam), TOL, err_r, metric="absolute")
+    record(f"colour-science conductor F0 {metal}", "F0 in linear sRGB (run time and compiled-in preset) vs colour-science", 3, TOL, max(err_f0, err_preset), metric="absolute")
+
+
+def test_srgb_transfer_functions():
+    ours = brdfkit_json("probe", "srgb", "--count", "4097")
+    x = np.array(ours["x"])
+    enc = colour.models.eotf_inverse_sRGB(x)
+    dec = colour.models.eotf_sRGB(x)
+    codes = np.round(enc * 255).astype(int)
+    record("colour-science sRGB encode", "spectral::srgb_encode vs colour.models.eotf_inverse_sRGB on [0, 1]", len(x), TOL, float(np.max(np.abs(np.array(ours["encode"]) - enc))), metric="absolute")
+    record("colour-science sRGB decode", "spectral::srgb_decode vs colour.models.eotf_sRGB on [0, 1]", len(x), TOL, float(np.max(np.abs(np.array(ours["decode"]) - dec))), metric="absolute")
+    record("colour-science sRGB 8-bit codes", "srgb_encode_u8 vs round(255 eotf_inverse_sRGB) (code differences)", len(x), 0, float(np.max(np.abs(np.array(ours["encode_u8"]) - codes))), metric="absolute")
+    dec8 = colour.models.eotf_sRGB(np.arange(256) / 255.0)
+    record("colour-science sRGB 8-bit decode", "srgb_decode_u8 vs eotf_sRGB(code/255) on 0…255", 256, TOL, float(np.max(np.abs(np.array(ours["decode_u8"]) - dec8))), metric="absolute")
+
+
+def test_the_colour_check_catches_a_wrong_conversion():
+    """An Illuminant E conversion is not the D65 one the reference uses: the check fails."""
+    ours = brdfkit_json("probe", "colour", CORNELL[0], "--illuminant", "E")
+    xyz = reference_xyz(ours["spectra"], ours["wavelengths_nm"])
+    assert np.max(np.abs(np.array(ours["xyz"]) - xyz)) > 10 * TOL
