@@ -1,0 +1,241 @@
+"""GLSL in a real OpenGL 4.5 core context (moderngl standalone EGL on Mesa llvmpipe) against
+the Rust side.
+
+(a) LUTs: each bake (dfg, albedo, slice, toon) written by the binary as f32 EXR, uploaded
+    with linear filtering and clamp-to-edge, sampled by its shaders/ snippet in a compute
+    shader at random points, against `brdfkit probe lut` (Lut::sample_bilinear, f64).
+    Both the hardware path (GL_LINEAR) and the snippet library's texelFetch path
+    (brdfkit_lut_bilinear) must match to 1e-5 × the table's largest value. llvmpipe filters
+    32-bit float textures with float weights (measured error 6e-8 of the range); GL leaves
+    the sub-texel precision to the implementation and many GPUs use 8-bit weights, where the
+    error is up to 2⁻⁸ × the largest neighbour difference (reported in the note).
+(b) BRDF Explorer `.brdf` files in brdfs/: every registered model must have one; each is
+    compiled with its parameters as uniforms and run over a grid of directions × parameter
+    values against `brdfkit eval --dirs` (1e-4 relative, float32; values under 1e-6 × the
+    largest of the set are compared absolutely at that scale).
+"""
+import math
+import re
+
+import numpy as np
+import pytest
+
+from conftest import REPO, brdfkit, brdfkit_json, eval_pairs, record, rel_error
+
+gl = pytest.importorskip("gl", reason="moderngl is in tests/python/requirements.txt")
+
+SHADERS = REPO / "shaders"
+BRDFS = REPO / "brdfs"
+POINTS = 4096
+HALF_PI = math.pi / 2
+
+LUTS = [
+    # (name, bake args, snippet, GLSL call returning vec4 from axis values x, y, Rust coordinate of (x, y))
+    ("dfg", ["dfg", "--model", "ggx", "--size", "32", "--samples", "64"], "dfg.glsl",
+     "vec4(brdfkit_dfg(lut, v[0], v[1]), 0.0, 0.0)", lambda x, y: (x, y), (0.0, 1.0)),
+    ("albedo", ["albedo", "--d", "ggx", "--size", "16", "--samples", "64"], "albedo.glsl",
+     "vec4(brdfkit_albedo(lut, v[0], v[1]), 0.0, 0.0)", lambda x, y: (x, y), (0.0, 1.0)),
+    ("slice", ["slice", "--model", "ggx", "-p", "alpha=0.4", "--width", "32", "--height", "32"], "slice.glsl",
+     "vec4(brdfkit_slice(lut, v[0], v[1], 0.0), 0.0)", lambda x, y: (x / HALF_PI, y / HALF_PI), (0.0, HALF_PI)),
+    ("toon", ["toon", "--tones", "4", "--smooth", "0.05", "--width", "64"], "toon.glsl",
+     "vec4(brdfkit_toon(lut, v[0]), 0.0, 0.0, 0.0)", lambda x, y: (x, 0.5), (0.0, 1.0)),
+]
+
+
+def glsl(name):
+    return (SHADERS / name).read_text()
+
+
+@pytest.mark.parametrize("name,bake,snippet,call,to_t,axis", LUTS, ids=[l[0] for l in LUTS])
+def test_lut_snippet_in_opengl(tmp_path, name, bake, snippet, call, to_t, axis):
+    out = tmp_path / f"{name}.exr"
+    brdfkit("bake", *bake, "-o", out)
+    rng = np.random.default_rng(7)
+    lo, hi = axis
+    # Random axis values, plus the edges (clamp-to-edge region) and a few outside the range.
+    x = rng.uniform(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo), size=(POINTS, 2))
+    x[:4] = [[lo, lo], [hi, hi], [lo, hi], [hi, lo]]
+    x = x.astype(np.float32).astype(np.float64)
+    # The snippets clamp axis values to the table; the Rust lookup clamps t.
+    t = np.array([to_t(*p) for p in np.clip(x, lo, hi)])
+    pts = "".join(f"{float(u)!r},{float(v)!r}\n" for u, v in t)
+    ours = brdfkit_json("probe", "lut", out, "--points", "-", input=pts)
+    w, h, c = ours["width"], ours["height"], ours["channels"]
+    texels = np.array(ours["texels"], dtype=np.float64).reshape(h, w, c)
+    rust = np.array(ours["values"])
+    body = glsl("brdfkit_lut.glsl") + "\n" + glsl(snippet) + "\nuniform sampler2D lut;\n"
+    hw = gl.run_compute(body + f"vec4 compute_one(float v[IN]) {{ return {call}; }}\n", x, 2,
+                        {"lut": gl.float_texture(w, h, c, texels, linear=True)})
+    # Channels the snippet returns (toon: 1; slice: 3; dfg, albedo: 2).
+    k = {"toon": 1, "slice": 3}.get(name, 2)
+    hw, rust = hw[:, :k].astype(np.float64), rust[:, :k]
+    jump = max(float(np.max(np.abs(np.diff(texels[..., :k], axis=a)), initial=0.0)) for a in (0, 1))
+    scale = max(float(np.max(np.abs(texels[..., :k]))), 1e-30)
+    err = float(np.max(np.abs(hw - rust))) / scale
+    record(f"opengl LUT {name} (hardware filtering)", f"shaders/{snippet} on llvmpipe, GL_LINEAR f32 {w}×{h} vs Lut::sample_bilinear",
+           len(x), 1e-5, err, metric="absolute / range",
+           note=f"an 8-bit-weight GPU would need 2⁻⁸ × largest neighbour difference = {jump / 256 / scale:.1e} of the range")
+    # The texelFetch path of brdfkit_lut.glsl, in f32 arithmetic: to 1e-5 of the range.
+    manual = gl.run_compute(body + "vec4 compute_one(float v[IN]) {"
+                            f" vec2 t = vec2(v[0], v[1]); return brdfkit_lut_bilinear(lut, t); }}\n",
+                            t, 2, {"lut": gl.float_texture(w, h, c, texels, linear=False)})
+    record(f"opengl LUT {name} (brdfkit_lut_bilinear)", f"brdfkit_lut_bilinear (texelFetch) on {name} vs Lut::sample_bilinear",
+           len(t), 1e-5, float(np.max(np.abs(manual[:, :k] - rust))) / scale, metric="absolute / range")
+
+
+def test_the_lut_check_catches_a_flipped_table(tmp_path):
+    """Uploading the DFG rows bottom-up (the stb_image flip the GLSL header warns about)
+    fails the tolerance."""
+    out = tmp_path / "dfg.exr"
+    brdfkit("bake", "dfg", "--size", "16", "--samples", "32", "-o", out)
+    x = np.random.default_rng(1).uniform(0, 1, size=(512, 2)).astype(np.float32).astype(np.float64)
+    ours = brdfkit_json("probe", "lut", out, "--points", "-", input="".join(f"{float(u)!r},{float(v)!r}\n" for u, v in x))
+    w, h, c = ours["width"], ours["height"], ours["channels"]
+    texels = np.array(ours["texels"]).reshape(h, w, c)[::-1]
+    body = glsl("brdfkit_lut.glsl") + glsl("dfg.glsl") + "\nuniform sampler2D lut;\n"
+    hw = gl.run_compute(body + "vec4 compute_one(float v[IN]) { return vec4(brdfkit_dfg(lut, v[0], v[1]), 0, 0); }\n",
+                        x, 2, {"lut": gl.float_texture(w, h, c, texels)})
+    scale = float(np.max(np.abs(texels[..., :2])))
+    assert np.max(np.abs(hw[:, :2] - np.array(ours["values"])[:, :2])) / scale > 1e3 * 1e-5
+
+
+# ---- (b) BRDF Explorer files ---------------------------------------------------------------
+
+def parse_brdf(path):
+    """(params, shader): params as (kind, name, values) from `::begin parameters`, the GLSL
+    between `::begin shader` and `::end shader`."""
+    text = path.read_text()
+    m = re.search(r"::begin parameters\s*\n(.*?)::end parameters", text, re.S)
+    assert m, f"{path}: no ::begin parameters ... ::end parameters block"
+    params = []
+    for line in m.group(1).splitlines():
+        line = line.split("#")[0].strip()
+        if not line:
+            continue
+        parts = line.split()
+        kind, name, rest = parts[0], parts[1], parts[2:]
+        assert kind in ("float", "color", "bool"), f"{path}: unknown parameter line '{line}'"
+        params.append((kind, name, rest))
+    s = re.search(r"::begin shader\s*\n(.*?)::end shader", text, re.S)
+    assert s, f"{path}: no ::begin shader ... ::end shader block"
+    return params, s.group(1)
+
+
+def grid_pairs():
+    """θi, θo over 0…85°, Δφ over 0…180°: 8 × 8 × 7 = 448 pairs (in-plane, retro, mirror)."""
+    th = np.radians(np.linspace(0, 85, 8))
+    ph = np.radians(np.linspace(0, 180, 7))
+    wi, wo = [], []
+    for a in th:
+        for b in th:
+            for p in ph:
+                wi.append([math.sin(a), 0.0, math.cos(a)])
+                wo.append([math.sin(b) * math.cos(p + 0.3), math.sin(b) * math.sin(p + 0.3), math.cos(b)])
+    return np.array(wi, dtype=np.float32).astype(float), np.array(wo, dtype=np.float32).astype(float)
+
+
+def param_sets(params, spec):
+    """The defaults, then each float parameter at 25 % and 75 % of its range (geometric for
+    log-scaled parameters) with the others at their defaults."""
+    scale = {p["name"]: p["scale"] for p in spec["params"]}
+    base = {}
+    for kind, name, rest in params:
+        if kind == "float":
+            base[name] = float(rest[2])
+        elif kind == "color":
+            base[name] = tuple(float(x) for x in rest[:3])
+        else:
+            base[name] = rest[0].lower() in ("1", "true")
+    sets = [dict(base)]
+    for kind, name, rest in params:
+        if kind != "float":
+            continue
+        lo, hi = float(rest[0]), float(rest[1])
+        for q in (0.25, 0.75):
+            if scale.get(name) == "log" and lo > 0:
+                v = lo * (hi / lo) ** q
+            else:
+                v = lo + q * (hi - lo)
+            s = dict(base)
+            s[name] = v
+            sets.append(s)
+    return sets
+
+
+def cli_params(values):
+    args = []
+    for name, v in values.items():
+        if isinstance(v, bool):
+            continue  # bools are shader switches with no -p counterpart unless registered
+        if isinstance(v, tuple):
+            args += ["-p", f"{name}=" + ",".join(repr(x) for x in v)]
+        else:
+            args += ["-p", f"{name}={v!r}"]
+    return args
+
+
+def test_every_registered_model_has_a_brdf_file(registry):
+    missing = [m for m in registry if not (BRDFS / f"{m}.brdf").is_file()]
+    assert not missing, (f"brdfs/ lacks a BRDF Explorer file for {', '.join(missing)} "
+                         "(they come with branch 'brdf-glsl', issue 5 item 3)")
+
+
+BRDF_FILES = sorted(BRDFS.glob("*.brdf"))
+
+
+def brdf_file_error(path, registry, model=None):
+    """(max relative error, pairs) of a .brdf file's BRDF() against `brdfkit eval`."""
+    model = model or path.stem
+    assert model in registry, f"{path.name}: no registered model '{model}'"
+    params, shader = parse_brdf(path)
+    decls = []
+    for kind, name, _ in params:
+        decls.append({"float": "uniform float {};", "color": "uniform vec3 {};", "bool": "uniform bool {};"}[kind].format(name))
+    body = "\n".join(decls) + "\n" + shader + """
+vec4 compute_one(float v[IN]) {
+    vec3 L = vec3(v[0], v[1], v[2]);
+    vec3 V = vec3(v[3], v[4], v[5]);
+    return vec4(BRDF(L, V, vec3(0, 0, 1), vec3(1, 0, 0), vec3(0, 1, 0)), 0.0);
+}
+"""
+    wi, wo = grid_pairs()
+    worst, total = 0.0, 0
+    for values in param_sets(params, registry[model]):
+        ref = eval_pairs([model, *cli_params(values)], wi, wo)
+        uniforms = {k: (int(v) if isinstance(v, bool) else v) for k, v in values.items()}
+        got = gl.run_compute(body, np.concatenate([wi, wo], axis=1), 6, uniforms)[:, :3].astype(np.float64)
+        up = (wi[:, 2] > 0) & (wo[:, 2] > 0)
+        worst = max(worst, rel_error(got[up], ref[up], 1e-6 * float(np.max(np.abs(ref)))))
+        total += int(up.sum())
+    return worst, total
+
+
+@pytest.mark.parametrize("path", BRDF_FILES, ids=[p.stem for p in BRDF_FILES])
+def test_brdf_file_in_opengl(path, registry):
+    worst, total = brdf_file_error(path, registry)
+    record(f"opengl brdfs/{path.name}", f"BRDF() of brdfs/{path.name} (float32, llvmpipe) vs `brdfkit eval {path.stem} --dirs`", total, 1e-4, worst)
+
+
+LAMBERT = """analytic
+::begin parameters
+color kd 0.2 0.5 0.8
+::end parameters
+::begin shader
+vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) {
+    return kd / PI_VALUE;
+}
+::end shader
+"""
+
+
+def test_the_brdf_runner_passes_a_right_file_and_catches_a_wrong_one(tmp_path, registry):
+    """The parser, uniforms and compute path on a hand-written Lambert file: right (kd/π)
+    within 1e-4, wrong (kd/3) caught."""
+    good = tmp_path / "lambert.brdf"
+    good.write_text(LAMBERT.replace("PI_VALUE", "3.14159265358979"))
+    worst, total = brdf_file_error(good, registry)
+    assert total > 0 and worst <= 1e-4, worst
+    bad = tmp_path / "lambert-wrong.brdf"
+    bad.write_text(LAMBERT.replace("PI_VALUE", "3.0"))
+    worst, _ = brdf_file_error(bad, registry, model="lambert")
+    assert worst > 1e-2, worst
