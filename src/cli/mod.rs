@@ -16,6 +16,7 @@ pub mod info;
 pub mod list;
 pub mod plot;
 pub mod render;
+pub mod probe;
 pub mod synth;
 
 use clap::{Parser, Subcommand};
@@ -35,7 +36,7 @@ pub struct Cli {
 pub enum Command {
     /// List models, variants, claims, parameters (range, default, scale) and choices.
     List(list::ListArgs),
-    /// Evaluate f_r (1/sr, per RGB channel) of a model at one direction pair.
+    /// Evaluate f_r (1/sr, per RGB channel) of a model, fit or measured file at one pair or a batch (--dirs).
     Eval(eval::EvalArgs),
     /// Check reciprocity, energy, NDF/furnace, sampling (χ²) and finiteness.
     Check(check::CheckArgs),
@@ -57,6 +58,8 @@ pub enum Command {
     Render(render::RenderArgs),
     /// Plots: polar lobes, (θh, θd) slices, albedo curves, fit comparisons, cost curves.
     Plot(plot::PlotArgs),
+    /// The library's conversions and lookups at given inputs, as JSON (for cross-checks).
+    Probe(probe::ProbeArgs),
     /// Batch-evaluation throughput of models.
     Bench(bench::BenchArgs),
     /// What each cheaper form of a term costs in time and in accuracy.
@@ -93,6 +96,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Status> {
         Command::Bake(a) => bake::run(&a).map(|()| Status::Success),
         Command::Plot(a) => plot::run(&a).map(|()| Status::Success),
         Command::Render(a) => render::run(&a),
+        Command::Probe(a) => probe::run(&a).map(|()| Status::Success),
         Command::Bench(a) => bench::run(&a).map(|()| Status::Success),
         Command::Cost(a) => cost::run(&a).map(|()| Status::Success),
         Command::Demo(a) => demo::run(&a),
@@ -157,7 +161,7 @@ pub fn clap_error(e: &clap::Error) -> ExitCode {
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
         msg.push_str(
-            "; commands: list, eval, check, fit, export-mitsuba, export-brdf, synth, info, convert, bake, render, plot, bench, cost, demo",
+            "; commands: list, eval, check, fit, export-mitsuba, export-brdf, synth, info, convert, bake, render, plot, probe, bench, cost, demo",
         );
     }
     if let Some(u) = usage {
