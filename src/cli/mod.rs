@@ -15,8 +15,8 @@ pub mod fit;
 pub mod info;
 pub mod list;
 pub mod plot;
-pub mod render;
 pub mod probe;
+pub mod render;
 pub mod synth;
 
 use clap::{Parser, Subcommand};
