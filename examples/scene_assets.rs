@@ -8,6 +8,7 @@
 //! | `assets/paraboloid-{front,back}.png` | the same, dual paraboloid, 112² |
 //! | `assets/spheremap.png` | the same, sphere map, 160² |
 //! | `assets/height.png`, `assets/normal.png` | 8 × 8 raised-cosine bumps, 128² (16-bit), and its normal map (`lut::normal_map`, central, strength 3) |
+//! | `assets/bricks-height.png`, `assets/bricks-normal.png` | 4 courses of bricks in running bond with mortar grooves, 128² (16-bit), and its normal map (strength 3): the parallax scenes |
 //! | `assets/checker.png` | an sRGB base-colour checker |
 //! | `assets/torus.obj` | a torus with normals and UVs |
 //!
@@ -129,6 +130,40 @@ fn main() {
         bake_normal_map(&hm, 3.0, NormalMethod::Central, NormalEncoding::Rgb, true).expect("bake");
     save(&dir.join("normal.png"), &nm, Format::Png16).expect("written");
     let _ = std::fs::remove_file(dir.join("normal.png.json"));
+    // Bricks for the parallax scenes: 4 courses × 2 bricks in running bond, mortar grooves
+    // at height 0 with a bevel one texel wide: sharp walls that show what each method misses.
+    let bricks: Vec<f64> = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+            let (bw, bh) = (w as f64 / 2.0, h as f64 / 4.0);
+            let row = (y / bh).floor();
+            let xs = x + if row as i64 % 2 == 1 { bw / 2.0 } else { 0.0 };
+            let (fx, fy) = (xs.rem_euclid(bw), y.rem_euclid(bh));
+            let edge = fx.min(bw - fx).min(fy).min(bh - fy);
+            let mortar = 3.0;
+            ((edge - mortar) / 2.0).clamp(0.0, 1.0)
+        })
+        .collect();
+    let bl = Lut {
+        width: w,
+        height: h,
+        channels: 1,
+        data: bricks.iter().map(|&v| v as f32).collect(),
+    };
+    write_bytes_atomic(
+        &dir.join("bricks-height.png"),
+        &encode_png(&bl, 16).expect("range"),
+    )
+    .expect("written");
+    let bm = HeightMap {
+        width: w,
+        height: h,
+        data: bricks,
+    };
+    let bn =
+        bake_normal_map(&bm, 3.0, NormalMethod::Central, NormalEncoding::Rgb, true).expect("bake");
+    save(&dir.join("bricks-normal.png"), &bn, Format::Png16).expect("written");
+    let _ = std::fs::remove_file(dir.join("bricks-normal.png.json"));
     // Base colour checker (sRGB).
     let checker: Vec<f32> = (0..64 * 64)
         .flat_map(|i| {

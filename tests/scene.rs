@@ -900,7 +900,26 @@ fn every_example_scene_loads_and_renders() {
         n += 1;
     }
     assert!(n >= 10, "{n} example scenes");
-    for e in ["reflect", "refract", "fresnel", "normal_map", "bump", "ibl"] {
+    for e in [
+        "reflect",
+        "refract",
+        "fresnel",
+        "normal_map",
+        "bump",
+        "ibl",
+        "parallax_offset",
+        "parallax_steep",
+        "parallax_relief",
+        "parallax_pom",
+        "parallax_cone_step",
+        "gooch",
+        "toon",
+        "outline_nv",
+        "outline_hull",
+        "outline_edges",
+        "hatching",
+        "ink_paint",
+    ] {
         assert!(effects.contains(e), "no example scene uses {e}");
     }
     for m in ["sky", "cube", "dual_paraboloid", "sphere_map"] {

@@ -134,7 +134,7 @@ pub fn bake_scene(scene: Option<&std::path::Path>, dir: Option<&std::path::Path>
     let scene = Scene::load(scene, None)?;
     let files = brdfkit::scene::bake::bake_scene(scene, dir)?;
     if files.is_empty() {
-        println!("nothing to bake: the scene's plan needs no table (only ibl does)");
+        println!("nothing to bake: the scene's plan needs no table (only ibl, toon and parallax_cone_step do)");
     }
     for f in files {
         println!("{} (manifest {}.json)", f.display(), f.display());

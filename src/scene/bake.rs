@@ -1,11 +1,13 @@
 //! `brdfkit bake --scene SCENE -o DIR`: exactly the tables a scene's plan bakes before
 //! rendering, written as textures with their manifests, and nothing else (a scene without
-//! `ibl` needs no table: nothing is written).
+//! `ibl`, `toon` or `parallax_cone_step` needs no table: nothing is written).
 //!
 //! | plan entry | files |
 //! |---|---|
 //! | `dfg` (per distribution used) | `dfg-ggx.exr`, `dfg-beckmann.exr` (R = A, G = B; `lut::dfg` axes) |
 //! | prefiltered environment | `prefiltered-K.exr` (lat-long, roughness `K/5`), `irradiance.exr` |
+//! | cone-step map (`parallax_cone_step`) | `cone-map-objects-I.exr` (R = depth, G = cone ratio; `lut::cone`) |
+//! | toon ramps (`toon`) | `toon-diffuse-effects-K.exr`, `toon-specular-effects-K.exr` (`W × 1`; `lut::toon`) |
 //!
 //! Everything is baked in memory first and written afterwards (each file atomically), so a
 //! failing bake leaves the folder as it was.
@@ -56,15 +58,48 @@ pub fn bake_scene(scene: Scene, dir: &Path) -> Result<Vec<PathBuf>> {
         return Ok(Vec::new());
     }
     let renderer = Renderer::new(scene)?;
-    let ibl = renderer.ibl().ok_or_else(|| Error::InvalidInput {
+    let missing = |what: String| Error::InvalidInput {
         what: "bake --scene".into(),
-        message: "the plan lists tables but none were baked".into(),
-    })?;
+        message: format!("the plan lists {what} but it was not baked"),
+    };
+    let ibl = || renderer.ibl().ok_or_else(|| missing("IBL tables".into()));
     let mut out: Vec<(PathBuf, Baked)> = Vec::new();
     for l in &luts {
         match l {
+            LutUse::ConeMap { object } => {
+                let b = renderer
+                    .cone_map(*object)
+                    .ok_or_else(|| missing(format!("the cone-step map of objects[{object}]")))?;
+                out.push((
+                    dir.join(format!("cone-map-objects-{object}.exr")),
+                    b.clone(),
+                ));
+            }
+            LutUse::ToonRamps { effect, .. } => {
+                // The ramps of the effect's first target (every target bakes the same ones).
+                let k = renderer
+                    .plan()
+                    .effects
+                    .iter()
+                    .find(|e| e.index == *effect)
+                    .and_then(|e| e.objects.first().copied())
+                    .ok_or_else(|| missing(format!("the toon ramps of effects[{effect}]")))?;
+                let (d, s) = renderer
+                    .toon_ramps(k)
+                    .ok_or_else(|| missing(format!("the toon ramps of effects[{effect}]")))?;
+                out.push((
+                    dir.join(format!("toon-diffuse-effects-{effect}.exr")),
+                    d.clone(),
+                ));
+                if let Some(s) = s {
+                    out.push((
+                        dir.join(format!("toon-specular-effects-{effect}.exr")),
+                        s.clone(),
+                    ));
+                }
+            }
             LutUse::Dfg { ndf, size, samples } => {
-                let lut = ibl
+                let lut = ibl()?
                     .dfg
                     .iter()
                     .find(|(n, _)| n == ndf)
@@ -93,6 +128,7 @@ pub fn bake_scene(scene: Scene, dir: &Path) -> Result<Vec<PathBuf>> {
                 ));
             }
             LutUse::PrefilteredEnvironment { levels, .. } => {
+                let ibl = ibl()?;
                 for (k, level) in ibl.prefiltered.iter().enumerate().take(*levels) {
                     let r = k as f64 / (*levels - 1) as f64;
                     out.push((dir.join(format!("prefiltered-{k}.exr")), lat_long(&level.faces[0], "prefiltered-environment", "environment radiance prefiltered with GGX at α = roughness² (n = v = R)", Some(r))));

@@ -1,5 +1,5 @@
 //! Scene preview: render a material the way an engine will show it, and simulate only the
-//! effects its scene calls for (issue 8).
+//! effects its scene calls for (issue 8), including parallax mapping and NPR shading (issue 9).
 //!
 //! ```text
 //! scene.json ──schema::read──▶ SceneFile ──Scene::load──▶ Scene (camera, shapes, materials, lights, Plan)
@@ -20,11 +20,14 @@
 //! | [`texture`] | PNG/EXR, bilinear, sRGB |
 //! | [`env`] | cube, dual-paraboloid, sphere and lat-long mappings; the procedural sky |
 //! | [`ibl`] | split-sum IBL: DFG table, prefiltered levels, irradiance |
+//! | [`parallax_fx`] | the parallax effects: settings, the tangent-space ray, silhouettes |
+//! | [`npr_fx`] | the NPR effects: Gooch, toon, outlines, hatching, ink and paint; the image stage |
 //! | [`render`] | forward and deferred pipelines, rayon over tiles, the shading function |
 //! | [`output`] | exposure, tone mapping, EXR/PNG encoding |
 //! | [`mapping_cost`] | the lecture's comparison of the three mappings, measured |
 //!
-//! No shadows and no inter-reflections between objects: this is the lecture's local
+//! No shadows between objects and no inter-reflections (parallax self-shadowing is within
+//! one height map): this is the lecture's local
 //! lighting plus environment effects, what a forward or deferred real-time renderer shows.
 
 pub mod bake;
@@ -34,7 +37,9 @@ pub mod ibl;
 pub mod mapping_cost;
 pub mod material;
 pub mod mesh;
+pub mod npr_fx;
 pub mod output;
+pub mod parallax_fx;
 pub mod plan;
 pub mod render;
 pub mod schema;

@@ -5,18 +5,24 @@
 //!
 //! Per pixel the work has four stages, and every effect belongs to one:
 //!
-//! | stage | effects now | issue 9 adds |
-//! |---|---|---|
-//! | surface (uv → shading normal) | `normal_map`, `bump` (tangent frame from UV derivatives) | parallax offset / steep / relief / POM / cone step |
-//! | direct (lights × BRDF) | every light, base colour × kd | Gooch, toon ramps, hatching |
-//! | environment | `reflect`, `refract` (Snell, TIR), `fresnel` mix, `ibl` (split sum) | — |
-//! | image (after all pixels) | — | edge-detection outlines, ink |
+//! | stage | effects |
+//! |---|---|
+//! | geometry | primary rays; `outline_hull` (a second pass over the offset shape, back faces) |
+//! | surface (uv → shading normal) | `parallax_offset` / `_steep` / `_relief` / `_pom` / `_cone_step` (uv through the height map; silhouettes discard), then `normal_map`, `bump` at that uv (tangent frame from UV derivatives); `outline_nv` |
+//! | direct (lights × BRDF) | every light, base colour × kd, parallax self-shadowing; `gooch` or `toon` replace the BRDF |
+//! | environment | `reflect`, `refract` (Snell, TIR), `fresnel` mix, `ibl` (split sum) |
+//! | after shading (per pixel) | `hatching` |
+//! | image (after all pixels) | `ink_paint`, `outline_edges` (whole-image depth/normal buffers, only when on) |
 //!
 //! A new effect is a variant of [`Effect`] (parsed from `schema::EffectObject`), a field of
 //! [`ObjectPlan`], its inputs in [`Plan::textures`] / [`Plan::luts`], and one guarded branch
 //! in `render::shade` or `render::surface`.
 
 use super::material::{split_sum_inputs, Material};
+use super::npr_fx::{
+    self, EdgesFx, GoochFx, HatchFx, HullFx, InkPaintFx, NprFx, OutlineNvFx, ToonFx,
+};
+use super::parallax_fx::{self, ParallaxFx};
 use super::schema::{at, EffectObject, EnvSpec, GeometrySpec, Pipeline, SceneFile};
 use crate::error::Result;
 use crate::fresnel::{ior_preset, ior_preset_names};
@@ -59,6 +65,15 @@ pub enum Effect {
         samples: u32,
         lut_size: usize,
     },
+    /// Any of the five parallax methods (`method`).
+    Parallax(ParallaxFx),
+    Gooch(GoochFx),
+    Toon(ToonFx),
+    OutlineNv(OutlineNvFx),
+    OutlineHull(HullFx),
+    OutlineEdges(EdgesFx),
+    Hatching(HatchFx),
+    InkPaint(InkPaintFx),
 }
 
 impl Effect {
@@ -72,6 +87,14 @@ impl Effect {
             Effect::NormalMap => "normal_map",
             Effect::Bump { .. } => "bump",
             Effect::Ibl { .. } => "ibl",
+            Effect::Parallax(p) => p.name(),
+            Effect::Gooch(_) => "gooch",
+            Effect::Toon(_) => "toon",
+            Effect::OutlineNv(_) => "outline_nv",
+            Effect::OutlineHull(_) => "outline_hull",
+            Effect::OutlineEdges(_) => "outline_edges",
+            Effect::Hatching(_) => "hatching",
+            Effect::InkPaint(_) => "ink_paint",
         }
     }
 }
@@ -109,13 +132,37 @@ pub struct ObjectPlan {
     pub base_color: bool,
     /// The refracted ray is traced through the object to its far side (closed shapes).
     pub closed: bool,
+    /// A parallax method through the height map (surface stage).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub parallax: Option<ParallaxFx>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gooch: Option<GoochFx>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub toon: Option<ToonFx>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outline_nv: Option<OutlineNvFx>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outline_hull: Option<HullFx>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hatching: Option<HatchFx>,
+    /// A target of the image stage's `outline_edges` / `ink_paint`.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub edges: bool,
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub ink_paint: bool,
 }
 
 impl ObjectPlan {
     /// A tangent frame is built only when a map perturbs the normal.
     #[must_use]
     pub fn needs_tangent_frame(&self) -> bool {
-        self.normal_map || self.bump.is_some()
+        self.normal_map || self.bump.is_some() || self.parallax.is_some()
+    }
+
+    /// Whether the height map is decoded (bump or parallax).
+    #[must_use]
+    pub fn needs_height_map(&self) -> bool {
+        self.bump.is_some() || self.parallax.is_some()
     }
 
     /// Whether shading this object looks the environment up.
@@ -177,6 +224,16 @@ pub enum LutUse {
         width: usize,
         samples: u32,
     },
+    /// The cone-step map of `objects[object]`'s height map (`lut::cone`, depth and cone
+    /// ratio per texel, the height map's size).
+    ConeMap { object: usize },
+    /// The toon ramps of `effects[effect]` (`lut::toon`, `width × 1`).
+    ToonRamps {
+        effect: usize,
+        tones: u32,
+        specular: bool,
+        width: usize,
+    },
 }
 
 /// Everything the renderer will do.
@@ -198,6 +255,20 @@ pub struct Plan {
     pub luts: Vec<LutUse>,
     /// The per-pixel work, in order, for `--explain`.
     pub per_pixel: Vec<String>,
+    /// The image stage's edge outline (whole-image depth and normal buffers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outline_edges: Option<EdgesFx>,
+    /// The image stage's ink and paint.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ink_paint: Option<InkPaintFx>,
+}
+
+impl Plan {
+    /// Whether the image stage runs (and whole-image depth/normal/object buffers exist).
+    #[must_use]
+    pub fn needs_image_stage(&self) -> bool {
+        self.outline_edges.is_some() || self.ink_paint.is_some()
+    }
 }
 
 /// Prefiltered levels: roughness 0, 0.2, ..., 1.
@@ -305,7 +376,14 @@ impl Plan {
             let mut targets: Vec<usize> = match &common.objects {
                 None => match e {
                     EffectObject::NormalMap { .. } => implicit(&|m| m.normal_map.is_some()),
-                    EffectObject::Bump { .. } => implicit(&|m| m.height_map.is_some()),
+                    EffectObject::Bump { .. }
+                    | EffectObject::ParallaxOffset { .. }
+                    | EffectObject::ParallaxSteep { .. }
+                    | EffectObject::ParallaxRelief { .. }
+                    | EffectObject::ParallaxPom { .. }
+                    | EffectObject::ParallaxConeStep { .. } => {
+                        implicit(&|m| m.height_map.is_some())
+                    }
                     EffectObject::Ibl { .. } => {
                         implicit(&|m| split_sum_inputs(m.brdf.as_ref()).is_some())
                     }
@@ -346,6 +424,103 @@ impl Plan {
                 }
                 Ok(())
             };
+            if let Some(fx) = parallax_fx::resolve(file, &epath, e)? {
+                for &i in &targets {
+                    if materials[i].height_map.is_none() {
+                        return Err(at(file, &epath, format!("{} needs a height map, but objects[{i}].material has no \"height_map\"", fx.name())));
+                    }
+                    if let Some(other) = &objects[i].parallax {
+                        return Err(at(
+                            file,
+                            &epath,
+                            format!(
+                                "objects[{i}] already has {}; one parallax method per object",
+                                other.name()
+                            ),
+                        ));
+                    }
+                    if fx.silhouette
+                        && matches!(scene.objects[i].geometry, GeometrySpec::Obj { .. })
+                    {
+                        return Err(at(file, &format!("{epath}.silhouette"), format!("objects[{i}] is a mesh, whose curvature is unknown here; silhouettes work on spheres (curvature 1/r) and quads (the uv range)")));
+                    }
+                    objects[i].parallax = Some(fx);
+                }
+                effects.push(PlannedEffect {
+                    index: k,
+                    effect: Effect::Parallax(fx),
+                    objects: targets,
+                });
+                continue;
+            }
+            if let Some(fx) = npr_fx::resolve(file, &epath, e, scene.lights.len())? {
+                let lighting = |o: &ObjectPlan| o.gooch.is_some() || o.toon.is_some();
+                for &i in &targets {
+                    let o = &mut objects[i];
+                    match &fx {
+                        NprFx::Gooch(g) => {
+                            if lighting(o) {
+                                return Err(at(file, &epath, format!("objects[{i}] already has toon shading; gooch and toon both replace its direct lighting")));
+                            }
+                            o.gooch = Some(*g);
+                        }
+                        NprFx::Toon(t) => {
+                            if lighting(o) {
+                                return Err(at(file, &epath, format!("objects[{i}] already has gooch shading; gooch and toon both replace its direct lighting")));
+                            }
+                            o.toon = Some(*t);
+                        }
+                        NprFx::OutlineNv(f) => o.outline_nv = Some(*f),
+                        NprFx::OutlineHull(f) => {
+                            if matches!(scene.objects[i].geometry, GeometrySpec::Quad { .. }) {
+                                return Err(at(file, &epath, format!("objects[{i}] is a quad, which has no back faces to offset; the inverted hull needs a sphere or a mesh")));
+                            }
+                            o.outline_hull = Some(*f);
+                        }
+                        NprFx::OutlineEdges(_) => o.edges = true,
+                        NprFx::Hatching(f) => o.hatching = Some(*f),
+                        NprFx::InkPaint(_) => o.ink_paint = true,
+                    }
+                }
+                let effect = match fx {
+                    NprFx::Gooch(f) => Effect::Gooch(f),
+                    NprFx::Toon(f) => Effect::Toon(f),
+                    NprFx::OutlineNv(f) => Effect::OutlineNv(f),
+                    NprFx::OutlineHull(f) => Effect::OutlineHull(f),
+                    NprFx::OutlineEdges(f) => {
+                        if let Some(first) = effects
+                            .iter()
+                            .find(|p| matches!(p.effect, Effect::OutlineEdges(_)))
+                        {
+                            return Err(at(
+                                file,
+                                &epath,
+                                format!(
+                                    "the image has one edge pass, already set by effects[{}]",
+                                    first.index
+                                ),
+                            ));
+                        }
+                        Effect::OutlineEdges(f)
+                    }
+                    NprFx::Hatching(f) => Effect::Hatching(f),
+                    NprFx::InkPaint(f) => {
+                        if let Some(first) = effects
+                            .iter()
+                            .find(|p| matches!(p.effect, Effect::InkPaint(_)))
+                        {
+                            return Err(at(file, &epath, format!("the image has one ink-and-paint pass, already set by effects[{}]", first.index)));
+                        }
+                        Effect::InkPaint(f)
+                    }
+                };
+                effects.push(PlannedEffect {
+                    index: k,
+                    effect,
+                    objects: targets,
+                });
+                continue;
+            }
             let effect = match e {
                 EffectObject::Reflect { strength, .. } => {
                     needs_env("reflect")?;
@@ -495,6 +670,19 @@ impl Plan {
                     }
                     Effect::Ibl { samples, lut_size }
                 }
+                // Resolved above by parallax_fx / npr_fx.
+                EffectObject::ParallaxOffset { .. }
+                | EffectObject::ParallaxSteep { .. }
+                | EffectObject::ParallaxRelief { .. }
+                | EffectObject::ParallaxPom { .. }
+                | EffectObject::ParallaxConeStep { .. }
+                | EffectObject::Gooch { .. }
+                | EffectObject::Toon { .. }
+                | EffectObject::OutlineNv { .. }
+                | EffectObject::OutlineHull { .. }
+                | EffectObject::OutlineEdges { .. }
+                | EffectObject::Hatching { .. }
+                | EffectObject::InkPaint { .. } => continue,
             };
             effects.push(PlannedEffect {
                 index: k,
@@ -558,7 +746,7 @@ impl Plan {
             };
             add(&m.base_color, "base_color", o.base_color);
             add(&m.normal_map, "normal_map", o.normal_map);
-            add(&m.height_map, "height_map", o.bump.is_some());
+            add(&m.height_map, "height_map", o.needs_height_map());
         }
         let any_env = objects.iter().any(ObjectPlan::needs_environment);
         {
@@ -595,12 +783,59 @@ impl Plan {
                 samples,
             });
         }
+        for (i, o) in objects.iter().enumerate() {
+            if matches!(o.parallax, Some(p) if p.method == "cone_step") {
+                luts.push(LutUse::ConeMap { object: i });
+            }
+        }
+        for e in &effects {
+            if let Effect::Toon(t) = &e.effect {
+                luts.push(LutUse::ToonRamps {
+                    effect: e.index,
+                    tones: t.tones,
+                    specular: t.specular_threshold.is_some(),
+                    width: t.width,
+                });
+            }
+        }
+        let outline_edges = effects.iter().find_map(|e| match &e.effect {
+            Effect::OutlineEdges(f) => Some(*f),
+            _ => None,
+        });
+        let ink_paint = effects.iter().find_map(|e| match &e.effect {
+            Effect::InkPaint(f) => Some(f.clone()),
+            _ => None,
+        });
         let mut passes = vec![match scene.pipeline {
             Pipeline::Forward => "geometry + shading: objects in order, each fragment that passes the depth test is shaded (overdraw shades again)".to_string(),
             Pipeline::Deferred => "geometry: objects in order, depth test, surface attributes into the G-buffer (f32 planes: depth, position, normal, tangent, view, uv, base colour, object)".to_string(),
         }];
+        let list = |f: &dyn Fn(&ObjectPlan) -> bool| -> String {
+            objects
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| f(o))
+                .map(|(i, _)| i.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if objects.iter().any(|o| o.outline_hull.is_some()) {
+            passes.push(format!("inverted hull: each hull (the shape offset along its normal) ray-cast again, its nearest back face that passes the depth test drawn in the outline colour (objects {})", list(&|o| o.outline_hull.is_some())));
+        }
         if scene.pipeline == Pipeline::Deferred {
             passes.push("lighting: each covered pixel shaded once from the G-buffer".into());
+        }
+        if let Some(p) = &ink_paint {
+            passes.push(format!("image: ink and paint: nearest of {} palette colours, then {} edges of depth and normals bled by {} px (objects {})", p.palette.len(), p.edges.operator, p.bleed_radius, list(&|o| o.ink_paint)));
+        }
+        if let Some(p) = &outline_edges {
+            passes.push(format!(
+                "image: {} edges of depth (> {}) and normals (> {}) drawn as outlines (objects {})",
+                p.operator,
+                p.depth_threshold,
+                p.normal_threshold,
+                list(&|o| o.edges)
+            ));
         }
         let mut per_pixel =
             vec!["primary ray: nearest hit per object (sphere, quad, mesh BVH)".to_string()];
@@ -612,25 +847,56 @@ impl Plan {
                 .map(|(i, _)| i.to_string())
                 .collect()
         };
-        let mut steps: Vec<(String, Vec<String>)> = vec![
+        let mut steps: Vec<(String, Vec<String>)> = vec![(
+            "tangent frame from UV derivatives".into(),
+            any(&|o| o.needs_tangent_frame()),
+        )];
+        let mut methods: Vec<(String, Vec<String>)> = Vec::new();
+        for (i, o) in objects.iter().enumerate() {
+            if let Some(p) = &o.parallax {
+                let d = p.describe();
+                match methods.iter_mut().find(|(l, _)| *l == d) {
+                    Some((_, v)) => v.push(i.to_string()),
+                    None => methods.push((d, vec![i.to_string()])),
+                }
+            }
+        }
+        steps.extend(methods);
+        steps.extend::<Vec<(String, Vec<String>)>>(vec![
             ("base colour texture × kd".into(), any(&|o| o.base_color)),
             (
-                "tangent frame from UV derivatives".into(),
-                any(&|o| o.needs_tangent_frame()),
+                "N·V outline test (interpolated normal)".into(),
+                any(&|o| o.outline_nv.is_some()),
+            ),
+            (
+                "silhouette: discard where the parallax ray leaves the surface".into(),
+                any(&|o| matches!(o.parallax, Some(p) if p.silhouette)),
             ),
             ("normal map lookup".into(), any(&|o| o.normal_map)),
             (
                 "bump: height-map differences".into(),
                 any(&|o| o.bump.is_some()),
             ),
-        ];
+        ]);
         if !scene.lights.is_empty() {
             steps.push((
                 format!(
                     "direct light: {} light(s) × f_r · cos θi",
                     scene.lights.len()
                 ),
-                (0..objects.len()).map(|i| i.to_string()).collect(),
+                any(&|o| o.gooch.is_none() && o.toon.is_none()),
+            ));
+            steps.push((
+                "Gooch warm/cool by N·L toward lights[0]".into(),
+                any(&|o| o.gooch.is_some()),
+            ));
+            steps.push((
+                format!("toon: {} light(s) × baked ramps", scene.lights.len()),
+                any(&|o| o.toon.is_some()),
+            ));
+            steps.push((
+                "parallax self-shadowing: a march toward each light".into(),
+                any(&|o| matches!(o.parallax, Some(p) if p.shadow.is_some())),
             ));
         }
         steps.extend([
@@ -646,6 +912,10 @@ impl Plan {
             (
                 "IBL: irradiance + prefiltered radiance × DFG (split sum)".into(),
                 any(&|o| o.ibl.is_some()),
+            ),
+            (
+                "crosshatching by tone bands".into(),
+                any(&|o| o.hatching.is_some()),
             ),
         ]);
         for (label, on) in steps {
@@ -670,6 +940,8 @@ impl Plan {
             textures,
             luts,
             per_pixel,
+            outline_edges,
+            ink_paint,
         }
     }
 
@@ -746,6 +1018,8 @@ impl Plan {
             let _ = match l {
                 LutUse::Dfg { ndf, size, samples } => writeln!(s, "  dfg {} {size}×{size}, {samples} samples/texel", ndf.name()),
                 LutUse::PrefilteredEnvironment { levels, width, samples } => writeln!(s, "  prefiltered environment: {levels} roughness levels, lat-long {width}×{} at level 0, {samples} GGX samples/texel; irradiance map", width / 2),
+                LutUse::ConeMap { object } => writeln!(s, "  cone-step map of objects[{object}].material.height_map (depth, cone ratio; its size)"),
+                LutUse::ToonRamps { effect, tones, specular, width } => writeln!(s, "  toon ramps of effects[{effect}]: diffuse {tones} tones{} ({width}×1)", if *specular { " + specular" } else { "" }),
             };
         }
         let _ = writeln!(s, "per pixel:");

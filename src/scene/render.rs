@@ -12,11 +12,18 @@
 //! Both shade the same f32 [`Surface`] record with the same [`Renderer::shade`], so they give
 //! the same image (bit for bit; tests hold it to 1e-5). Only what the [`Plan`] enables runs:
 //! no environment lookups without an environment effect, no tangent frame without a map or
-//! an anisotropic model, no G-buffer in forward mode.
+//! an anisotropic model, no G-buffer in forward mode, no parallax plane in the G-buffer
+//! without parallax shadows or an N·V outline, no hull pass without `outline_hull`, no
+//! whole-image buffers without an image-stage effect.
+//!
+//! Issue 9's stages, in order per tile: geometry (a discarded parallax fragment writes
+//! nothing), the inverted-hull pass, shading, hatching; then, over the whole image, the image
+//! stage (`npr_fx::image_stage`: ink and paint, edge outlines).
 
 use super::env::Environment;
 use super::ibl::Ibl;
 use super::material::{named_param, split_sum_inputs, SplitSumInputs};
+use super::npr_fx::{self, ImageBuffers, FAR_DEPTH};
 use super::output::Image;
 use super::plan::{FresnelMode, IblNdf, ObjectPlan, Plan};
 use super::schema::{EnvSpec, Pipeline};
@@ -26,6 +33,11 @@ use super::Scene;
 use crate::error::Result;
 use crate::fresnel;
 use crate::geometry::{orthonormal_basis, reflect, refract};
+use crate::lut::io::HeightMap;
+use crate::lut::Baked;
+use crate::surface::npr::Toon;
+use crate::surface::parallax::{fake_occlusion, ConeMap, Hit as ParallaxHit, Tracer};
+use crate::surface::{Address, HeightField};
 use crate::{Brdf, Rgb};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -48,6 +60,14 @@ pub struct Surface {
     /// Base-colour texture value (1 without one).
     pub base: [f32; 3],
     pub object: u32,
+    /// Parallax: the hit's position in the height field (`v` down) and depth (relief depths).
+    pub puv: [f32; 2],
+    pub pdepth: f32,
+    /// Parallax: rows taking a world direction to the tracer's tangent space (`x` per u,
+    /// `y` per field v, `z` the normal), for self-shadowing.
+    pub ptex: [[f32; 3]; 3],
+    /// `N·V` of the interpolated normal (before normal or bump maps), for `outline_nv`.
+    pub nv: f32,
 }
 
 fn f3(v: DVec3) -> [f32; 3] {
@@ -67,6 +87,17 @@ struct ObjectAssets {
     normal_map: Option<Texture>,
     height_map: Option<Texture>,
     split_sum: Option<(IblNdf, SplitSumInputs)>,
+    /// The height map as a field for the parallax tracers (wrapping, like every texture).
+    field: Option<HeightField>,
+    /// Cone stepping: the map and its bake (what `bake --scene` writes).
+    cone: Option<(ConeMap, Baked)>,
+    /// Toon: the shader and its baked ramps.
+    toon: Option<(Toon, Baked, Option<Baked>)>,
+    /// The inverted hull's shape.
+    hull: Option<Shape>,
+    /// Sphere radius (silhouette curvature) or quad uv range (silhouette clip).
+    sphere_radius: Option<f64>,
+    quad_uv_scale: Option<f64>,
 }
 
 /// A scene with everything its plan needs decoded and baked.
@@ -204,12 +235,53 @@ impl Renderer {
                 )?,
                 height_map: tex(
                     &m.height_map,
-                    op.bump.is_some(),
+                    op.needs_height_map(),
                     "height_map",
                     ColourSpace::Linear,
                 )?,
                 split_sum,
+                field: None,
+                cone: None,
+                toon: None,
+                hull: None,
+                sphere_radius: match o.shape {
+                    Shape::Sphere { radius, .. } => Some(radius),
+                    _ => None,
+                },
+                quad_uv_scale: match o.shape {
+                    Shape::Quad { uv_scale, .. } => Some(uv_scale),
+                    _ => None,
+                },
             });
+            let last = objects.last_mut().expect("just pushed");
+            let at = |field: &str, e: crate::error::Error| {
+                super::schema::at(
+                    &file,
+                    &format!("objects[{i}].material.{field}"),
+                    e.to_string(),
+                )
+            };
+            if let (Some(fx), Some(tex)) = (&op.parallax, &last.height_map) {
+                let map = height_map_of(tex);
+                last.field = Some(
+                    HeightField::from_map(&map, Address::Wrap).map_err(|e| at("height_map", e))?,
+                );
+                if fx.method == "cone_step" {
+                    let baked = crate::lut::cone::bake_cone_map(&map, true)
+                        .map_err(|e| at("height_map", e))?;
+                    let cone = ConeMap::from_lut(&baked.lut, Address::Wrap)
+                        .map_err(|e| at("height_map", e))?;
+                    last.cone = Some((cone, baked));
+                }
+            }
+            if let Some(t) = &op.toon {
+                let (d, sp) = t.bake()?;
+                let shader = t.toon(&d, sp.as_ref())?;
+                last.toon = Some((shader, d, sp));
+            }
+            if let Some(h) = &op.outline_hull {
+                last.hull = Some(hull_shape(&o.shape, h.width));
+            }
         }
         let any_env = plan.objects.iter().any(ObjectPlan::needs_environment);
         // The environment is decoded when an effect or the background looks it up.
@@ -254,29 +326,99 @@ impl Renderer {
         self.ibl.as_ref()
     }
 
-    /// The surface record of a hit on object `k` seen along `d`.
+    /// The cone-step map baked for `objects[k]`, if its plan cone-steps.
+    #[must_use]
+    pub fn cone_map(&self, k: usize) -> Option<&Baked> {
+        self.objects.get(k)?.cone.as_ref().map(|(_, b)| b)
+    }
+
+    /// The toon ramps (diffuse, specular) baked for `objects[k]`, if it is toon-shaded.
+    #[must_use]
+    pub fn toon_ramps(&self, k: usize) -> Option<(&Baked, Option<&Baked>)> {
+        self.objects
+            .get(k)?
+            .toon
+            .as_ref()
+            .map(|(_, d, s)| (d, s.as_ref()))
+    }
+
+    /// The parallax tracer of object `k` (curvature set for silhouettes on spheres).
+    #[inline]
+    fn tracer(&self, k: usize, curvature: [f64; 2]) -> Option<Tracer<'_>> {
+        let fx = self.scene.plan.objects[k].parallax.as_ref()?;
+        let a = &self.objects[k];
+        let mut settings = fx.settings;
+        settings.silhouette.curvature = curvature;
+        Tracer::new(a.field.as_ref()?, a.cone.as_ref().map(|(c, _)| c), settings).ok()
+    }
+
+    /// The surface record of a hit on object `k` seen along `d`; `None` when a parallax
+    /// silhouette discards the fragment.
     #[inline]
     #[must_use]
-    pub fn surface(&self, k: usize, hit: &Hit, d: DVec3) -> Surface {
+    pub fn surface(&self, k: usize, hit: &Hit, d: DVec3) -> Option<Surface> {
         let plan = &self.scene.plan.objects[k];
         let a = &self.objects[k];
         let wo = -d;
         // Two-sided: a quad seen from behind shows its back with the normal flipped.
         let mut n = if hit.ng.dot(wo) < 0.0 { -hit.n } else { hit.n };
+        let nv = if plan.outline_nv.is_some() {
+            n.dot(wo) as f32
+        } else {
+            0.0
+        };
+        let mut uv = hit.uv;
+        let (mut puv, mut pdepth, mut ptex) = ([0f32; 2], 0f32, [[0f32; 3]; 3]);
+        let frame = (plan.needs_tangent_frame() || a.anisotropic)
+            .then(|| tangent_frame(n, hit.dpdu, hit.dpdv));
+        if let (Some(fx), Some((t0, b0))) = (&plan.parallax, frame) {
+            let (lu, lv) = (hit.dpdu.length(), hit.dpdv.length());
+            if lu > 0.0 && lv > 0.0 {
+                // Texture space (module docs of parallax_fx): u per |∂p/∂u|, the field's v
+                // (down the image) per |∂p/∂v|, depth in units of |∂p/∂v|.
+                let rows = [t0 / lu, -b0 / lv, n / lv];
+                let v = DVec3::new(rows[0].dot(wo), rows[1].dot(wo), rows[2].dot(wo)).normalize();
+                let curvature = match (fx.silhouette, a.sphere_radius) {
+                    (true, Some(r)) => [lu * lu / (r * lv), lv / r],
+                    _ => [0.0, 0.0],
+                };
+                if let Some(tracer) = self.tracer(k, curvature) {
+                    let field_uv = DVec2::new(uv.x, 1.0 - uv.y);
+                    let h = tracer.trace(field_uv, v);
+                    if h.discard {
+                        return None;
+                    }
+                    if let (true, Some(scale)) = (fx.silhouette, a.quad_uv_scale) {
+                        let (u, w) = (h.uv.x, 1.0 - h.uv.y);
+                        if !(0.0..=scale).contains(&u) || !(0.0..=scale).contains(&w) {
+                            return None;
+                        }
+                    }
+                    // Apply the shift, not the round trip v → 1 − v → v, which is not exact in
+                    // floating point: a zero shift leaves uv bit for bit.
+                    let shift = h.uv - field_uv;
+                    uv = DVec2::new(uv.x + shift.x, uv.y - shift.y);
+                    puv = [h.uv.x as f32, h.uv.y as f32];
+                    pdepth = h.depth as f32;
+                    if fx.shadow.is_some() {
+                        ptex = [f3(rows[0]), f3(rows[1]), f3(rows[2])];
+                    }
+                }
+            }
+        }
         let mut base = [1.0f32; 3];
         if let Some(tex) = &a.base_color {
-            base = f3(tex.sample(hit.uv.x, hit.uv.y, Wrap::Repeat));
+            base = f3(tex.sample(uv.x, uv.y, Wrap::Repeat));
         }
-        let t = if plan.needs_tangent_frame() || a.anisotropic {
+        let t = if let Some((t0, b0)) = frame {
             // Tangent frame from the UV derivatives; B follows ∂p/∂v (handedness kept).
-            let (t0, b0) = tangent_frame(n, hit.dpdu, hit.dpdv);
             if let Some(tex) = &a.normal_map {
-                let c = tex.sample(hit.uv.x, hit.uv.y, Wrap::Repeat);
+                let c = tex.sample(uv.x, uv.y, Wrap::Repeat);
                 let m = (2.0 * c - Rgb::ONE).try_normalize().unwrap_or(DVec3::Z);
                 n = (t0 * m.x + b0 * m.y + n * m.z).normalize();
             }
             if let (Some(tex), Some(s)) = (&a.height_map, plan.bump) {
-                let m = bump_normal(tex, hit.uv, s);
+                let m = bump_normal(tex, uv, s);
                 n = (t0 * m.x + b0 * m.y + n * m.z).normalize();
             }
             (t0 - n * n.dot(t0))
@@ -285,15 +427,19 @@ impl Renderer {
         } else {
             orthonormal_basis(n).0
         };
-        Surface {
+        Some(Surface {
             p: f3(hit.p),
             n: f3(n),
             t: f3(t),
             wo: f3(wo),
-            uv: [hit.uv.x as f32, hit.uv.y as f32],
+            uv: [uv.x as f32, uv.y as f32],
             base,
             object: k as u32,
-        }
+            puv,
+            pdepth,
+            ptex,
+            nv,
+        })
     }
 
     /// Outgoing radiance of a surface record: direct light, then the environment effects.
@@ -307,23 +453,76 @@ impl Renderer {
         let local = |w: DVec3| DVec3::new(w.dot(t), w.dot(b), w.dot(n));
         let wo_l = local(wo);
         let base = d3(s.base);
-        let mut l = Rgb::ZERO;
-        for light in &self.scene.lights {
-            let (wi, e) = light.incident(p);
-            let cos_i = wi.dot(n);
-            if cos_i <= 0.0 {
-                continue;
+        if let Some(o) = &plan.outline_nv {
+            if f64::from(s.nv) < o.threshold {
+                return Rgb::from_array(o.color);
             }
-            let wi_l = local(wi);
-            let f = if plan.base_color {
-                match a.brdf.linear_basis(wi_l, wo_l) {
-                    Some((fd, fs)) => a.kd * base * fd + a.ks * fs,
-                    None => a.brdf.eval(wi_l, wo_l),
+        }
+        // Parallax self-shadowing: a second march from the hit toward the light.
+        let shadow = plan
+            .parallax
+            .filter(|fx| fx.shadow.is_some())
+            .and_then(|_| self.tracer(k, [0.0, 0.0]))
+            .map(|tracer| {
+                let rows = [d3(s.ptex[0]), d3(s.ptex[1]), d3(s.ptex[2])];
+                let hit = ParallaxHit {
+                    uv: DVec2::new(f64::from(s.puv[0]), f64::from(s.puv[1])),
+                    depth: f64::from(s.pdepth),
+                    discard: false,
+                };
+                move |wi: DVec3| {
+                    let l = DVec3::new(rows[0].dot(wi), rows[1].dot(wi), rows[2].dot(wi));
+                    l.try_normalize().map_or(1.0, |l| tracer.shadow(&hit, l))
                 }
-            } else {
-                a.brdf.eval(wi_l, wo_l)
-            };
-            l += f * e * cos_i;
+            });
+        let kd = if plan.base_color { a.kd * base } else { a.kd };
+        let mut l = Rgb::ZERO;
+        if let Some(g) = &plan.gooch {
+            // Gooch: the key light's direction only; the tones are the light.
+            if let Some(light) = self.scene.lights.first() {
+                let (wi, _) = light.incident(p);
+                l = g.gooch().shade(wi.dot(n), kd);
+            }
+        } else if let Some((toon, _, _)) = &a.toon {
+            for light in &self.scene.lights {
+                let (wi, e) = light.incident(p);
+                let cos_i = wi.dot(n);
+                if cos_i <= 0.0 {
+                    continue;
+                }
+                let h = (wi + wo).normalize_or_zero();
+                let mut c = toon.shade(cos_i, h.dot(n), kd, a.ks) * e;
+                if let Some(sh) = &shadow {
+                    c *= sh(wi);
+                }
+                l += c;
+            }
+        } else {
+            for light in &self.scene.lights {
+                let (wi, e) = light.incident(p);
+                let cos_i = wi.dot(n);
+                if cos_i <= 0.0 {
+                    continue;
+                }
+                let wi_l = local(wi);
+                let f = if plan.base_color {
+                    match a.brdf.linear_basis(wi_l, wo_l) {
+                        Some((fd, fs)) => a.kd * base * fd + a.ks * fs,
+                        None => a.brdf.eval(wi_l, wo_l),
+                    }
+                } else {
+                    a.brdf.eval(wi_l, wo_l)
+                };
+                match &shadow {
+                    Some(sh) => l += f * e * cos_i * sh(wi),
+                    None => l += f * e * cos_i,
+                }
+            }
+        }
+        if let Some(k) = plan.parallax.and_then(|fx| fx.occlusion) {
+            if k > 0.0 {
+                l *= fake_occlusion(f64::from(s.pdepth), k);
+            }
         }
         if !plan.needs_environment() {
             return l;
@@ -390,7 +589,7 @@ impl Renderer {
         let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
         let fragments = AtomicU64::new(0);
         let covered = AtomicU64::new(0);
-        let tiles: Vec<(usize, Vec<f32>)> = (0..tx * ty)
+        let tiles: Vec<(usize, TileOut)> = (0..tx * ty)
             .into_par_iter()
             .map(|ti| {
                 let (x0, y0) = ((ti % tx) * TILE, (ti / tx) * TILE);
@@ -400,14 +599,45 @@ impl Renderer {
                 (ti, out)
             })
             .collect();
+        let image_stage = self.scene.plan.needs_image_stage();
         let mut rgb = vec![0f32; 3 * w * h];
+        let mut buffers = image_stage.then(|| ImageBuffers {
+            width: w,
+            height: h,
+            depth: vec![FAR_DEPTH; w * h],
+            normal: vec![[0.0; 3]; w * h],
+            object: vec![u32::MAX; w * h],
+        });
         for (ti, out) in tiles {
             let (x0, y0) = ((ti % tx) * TILE, (ti / tx) * TILE);
             let tw = TILE.min(w - x0);
-            for (j, row) in out.chunks_exact(3 * tw).enumerate() {
+            for (j, row) in out.rgb.chunks_exact(3 * tw).enumerate() {
                 let o = 3 * ((y0 + j) * w + x0);
                 rgb[o..o + 3 * tw].copy_from_slice(row);
             }
+            if let Some(b) = &mut buffers {
+                for (i, &z) in out.depth.iter().enumerate() {
+                    let o = (y0 + i / tw) * w + x0 + i % tw;
+                    b.depth[o] = z;
+                    b.normal[o] = out.normal[i];
+                    b.object[o] = out.object[i];
+                }
+            }
+        }
+        if let Some(b) = &buffers {
+            let plan = &self.scene.plan;
+            let targets = |f: &dyn Fn(&ObjectPlan) -> bool| -> Vec<bool> {
+                plan.objects.iter().map(f).collect()
+            };
+            let (ink_t, edge_t) = (targets(&|o| o.ink_paint), targets(&|o| o.edges));
+            // The settings were checked when the plan was built; an error here would be a bug
+            // in the plan, and the shaded image is still the best output.
+            let _ = npr_fx::image_stage(
+                &mut rgb,
+                b,
+                plan.ink_paint.as_ref().map(|f| (f, ink_t.as_slice())),
+                plan.outline_edges.as_ref().map(|f| (f, edge_t.as_slice())),
+            );
         }
         let stats = RenderStats {
             fragments: fragments.into_inner(),
@@ -441,46 +671,104 @@ impl Renderer {
         th: usize,
         fragments: &AtomicU64,
         covered: &AtomicU64,
-    ) -> Vec<f32> {
+    ) -> TileOut {
         let cam = &self.scene.camera;
+        let plan = &self.scene.plan;
         let n = tw * th;
         let rays: Vec<(DVec3, DVec3)> = (0..n).map(|i| cam.ray(x0 + i % tw, y0 + i / tw)).collect();
         let mut depth = vec![f64::INFINITY; n];
         let mut colour = vec![Rgb::ZERO; n];
         let mut frags = 0u64;
-        match pipeline {
-            Pipeline::Forward => {
-                for (k, obj) in self.scene.objects.iter().enumerate() {
-                    for (i, &(o, d)) in rays.iter().enumerate() {
-                        if let Some(hit) = obj.shape.intersect(o, d, 0.0) {
-                            if hit.t < depth[i] {
-                                depth[i] = hit.t;
-                                colour[i] = self.shade(&self.surface(k, &hit, d));
-                                frags += 1;
-                            }
+        // Which object covers each pixel and its interpolated normal: only for the passes
+        // that read them (hatching, the hull, the image stage).
+        let image_stage = plan.needs_image_stage();
+        let track = image_stage
+            || plan
+                .objects
+                .iter()
+                .any(|o| o.hatching.is_some() || o.outline_hull.is_some());
+        let mut object = if track { vec![u32::MAX; n] } else { Vec::new() };
+        let mut normal = if image_stage {
+            vec![[0f32; 3]; n]
+        } else {
+            Vec::new()
+        };
+        let mut note = |i: usize, k: usize, hit: &Hit, d: DVec3| {
+            if track {
+                object[i] = k as u32;
+            }
+            if image_stage {
+                normal[i] = f3(if hit.n.dot(d) > 0.0 { -hit.n } else { hit.n });
+            }
+        };
+        let mut g = (pipeline == Pipeline::Deferred).then(|| GBuffer::new(n, plan));
+        for (k, obj) in self.scene.objects.iter().enumerate() {
+            for (i, &(o, d)) in rays.iter().enumerate() {
+                if let Some(hit) = obj.shape.intersect(o, d, 0.0) {
+                    if hit.t < depth[i] {
+                        // A fragment the parallax silhouette discards writes nothing.
+                        let Some(s) = self.surface(k, &hit, d) else {
+                            continue;
+                        };
+                        depth[i] = hit.t;
+                        match &mut g {
+                            None => colour[i] = self.shade(&s),
+                            Some(g) => g.write(i, hit.t as f32, &s),
                         }
+                        note(i, k, &hit, d);
+                        frags += 1;
                     }
                 }
             }
-            Pipeline::Deferred => {
-                let mut g = GBuffer::new(n);
-                for (k, obj) in self.scene.objects.iter().enumerate() {
-                    for (i, &(o, d)) in rays.iter().enumerate() {
-                        if let Some(hit) = obj.shape.intersect(o, d, 0.0) {
-                            if hit.t < depth[i] {
-                                depth[i] = hit.t;
-                                g.write(i, hit.t as f32, &self.surface(k, &hit, d));
-                                frags += 1;
-                            }
-                        }
-                    }
-                }
-                for (i, c) in colour.iter_mut().enumerate() {
-                    if let Some(s) = g.read(i) {
-                        *c = self.shade(&s);
+        }
+        // Inverted hull: the offset shape's nearest back face in front of the depth buffer.
+        let mut hull_ink = Vec::new();
+        for (k, a) in self.objects.iter().enumerate() {
+            let (Some(hull), Some(fx)) = (&a.hull, &plan.objects[k].outline_hull) else {
+                continue;
+            };
+            if hull_ink.is_empty() {
+                hull_ink = vec![false; n];
+            }
+            for (i, &(o, d)) in rays.iter().enumerate() {
+                if let Some(hit) = back_face(hull, o, d, depth[i]) {
+                    depth[i] = hit.t;
+                    colour[i] = Rgb::from_array(fx.color);
+                    hull_ink[i] = true;
+                    note(i, k, &hit, d);
+                    if let Some(g) = &mut g {
+                        g.depth[i] = f32::INFINITY;
                     }
                 }
             }
+        }
+        if let Some(g) = &g {
+            for (i, c) in colour.iter_mut().enumerate() {
+                if let Some(s) = g.read(i) {
+                    *c = self.shade(&s);
+                }
+            }
+        }
+        for (i, colour) in colour.iter_mut().enumerate() {
+            let Some(fx) = object
+                .get(i)
+                .and_then(|&k| plan.objects.get(k as usize))
+                .and_then(|o| o.hatching.as_ref())
+            else {
+                continue;
+            };
+            if hull_ink.get(i).copied().unwrap_or(false) {
+                continue;
+            }
+            let c = *colour;
+            // Tone: the pixel's luminance (Rec. 709 weights), clamped to [0, 1].
+            let tone = (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z).clamp(0.0, 1.0);
+            let (x, y) = ((x0 + i % tw) as f64 + 0.5, (y0 + i / tw) as f64 + 0.5);
+            *colour = Rgb::from_array(if fx.hatching().ink(tone, x, y) {
+                fx.color
+            } else {
+                fx.paper
+            });
         }
         let mut cov = 0u64;
         let mut out = Vec::with_capacity(3 * n);
@@ -495,7 +783,84 @@ impl Renderer {
         }
         fragments.fetch_add(frags, Ordering::Relaxed);
         covered.fetch_add(cov, Ordering::Relaxed);
-        out
+        TileOut {
+            rgb: out,
+            depth: if image_stage {
+                depth
+                    .iter()
+                    .map(|&z| if z.is_finite() { z as f32 } else { FAR_DEPTH })
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            normal,
+            object: if image_stage { object } else { Vec::new() },
+        }
+    }
+}
+
+/// One rendered tile: radiance, and the image stage's buffers when it runs.
+struct TileOut {
+    rgb: Vec<f32>,
+    depth: Vec<f32>,
+    normal: Vec<[f32; 3]>,
+    object: Vec<u32>,
+}
+
+/// The nearest back face of `shape` along the ray before `t_max` (front faces are culled,
+/// as the inverted hull is drawn): the first hit whose outward normal faces along the ray.
+fn back_face(shape: &Shape, o: DVec3, d: DVec3, t_max: f64) -> Option<Hit> {
+    let mut t_min = 0.0;
+    // A closed hull is crossed at most a few times before its far side; 16 is plenty.
+    for _ in 0..16 {
+        let hit = shape.intersect(o, d, t_min)?;
+        if hit.t >= t_max {
+            return None;
+        }
+        if hit.n.dot(d) > 0.0 {
+            return Some(hit);
+        }
+        t_min = hit.t + EPSILON * hit.t.max(1.0);
+    }
+    None
+}
+
+/// The inverted hull of a shape: every point moved `width` along its normal (a sphere grows
+/// by `width`; a mesh's vertices move along their normals). Quads are refused by the plan.
+fn hull_shape(shape: &Shape, width: f64) -> Shape {
+    match shape {
+        Shape::Sphere { center, radius } => Shape::Sphere {
+            center: *center,
+            radius: radius + width,
+        },
+        Shape::Mesh(m) => {
+            let tris = m
+                .triangles
+                .iter()
+                .map(|t| {
+                    let mut t = *t;
+                    for c in 0..3 {
+                        t.p[c] += width * t.n[c].normalize_or_zero();
+                    }
+                    t
+                })
+                .collect();
+            Shape::Mesh(std::sync::Arc::new(super::mesh::Mesh::new(tris)))
+        }
+        q @ Shape::Quad { .. } => q.clone(),
+    }
+}
+
+/// A texture's first channel as a height map (row 0 at the top, as both store it).
+fn height_map_of(tex: &Texture) -> HeightMap {
+    HeightMap {
+        width: tex.width,
+        height: tex.height,
+        data: tex
+            .data
+            .chunks_exact(3)
+            .map(|c| f64::from(c[0]).clamp(0.0, 1.0))
+            .collect(),
     }
 }
 
@@ -586,7 +951,8 @@ pub fn refracted_direction(
     dir
 }
 
-/// The deferred pipeline's G-buffer: one f32 plane per attribute (struct of arrays).
+/// The deferred pipeline's G-buffer: one f32 plane per attribute (struct of arrays). The
+/// parallax/outline plane exists only when the plan uses it.
 struct GBuffer {
     depth: Vec<f32>,
     p: Vec<f32>,
@@ -596,10 +962,18 @@ struct GBuffer {
     uv: Vec<f32>,
     base: Vec<f32>,
     object: Vec<u32>,
+    /// `puv` (2), `pdepth`, `ptex` (9), `nv` per texel, or empty.
+    fx: Vec<f32>,
 }
 
+const FX: usize = 13;
+
 impl GBuffer {
-    fn new(n: usize) -> Self {
+    fn new(n: usize, plan: &Plan) -> Self {
+        let fx = plan.objects.iter().any(|o| {
+            o.outline_nv.is_some()
+                || matches!(o.parallax, Some(p) if p.shadow.is_some() || p.occlusion.is_some())
+        });
         GBuffer {
             depth: vec![f32::INFINITY; n],
             p: vec![0.0; 3 * n],
@@ -609,6 +983,7 @@ impl GBuffer {
             uv: vec![0.0; 2 * n],
             base: vec![0.0; 3 * n],
             object: vec![0; n],
+            fx: if fx { vec![0.0; FX * n] } else { Vec::new() },
         }
     }
 
@@ -621,6 +996,15 @@ impl GBuffer {
         self.uv[2 * i..2 * i + 2].copy_from_slice(&s.uv);
         self.base[3 * i..3 * i + 3].copy_from_slice(&s.base);
         self.object[i] = s.object;
+        if !self.fx.is_empty() {
+            let f = &mut self.fx[FX * i..FX * (i + 1)];
+            f[0..2].copy_from_slice(&s.puv);
+            f[2] = s.pdepth;
+            for r in 0..3 {
+                f[3 + 3 * r..6 + 3 * r].copy_from_slice(&s.ptex[r]);
+            }
+            f[12] = s.nv;
+        }
     }
 
     fn read(&self, i: usize) -> Option<Surface> {
@@ -628,7 +1012,7 @@ impl GBuffer {
             return None;
         }
         let v3 = |v: &[f32]| [v[3 * i], v[3 * i + 1], v[3 * i + 2]];
-        Some(Surface {
+        let mut s = Surface {
             p: v3(&self.p),
             n: v3(&self.n),
             t: v3(&self.t),
@@ -636,6 +1020,17 @@ impl GBuffer {
             uv: [self.uv[2 * i], self.uv[2 * i + 1]],
             base: v3(&self.base),
             object: self.object[i],
-        })
+            ..Surface::default()
+        };
+        if !self.fx.is_empty() {
+            let f = &self.fx[FX * i..FX * (i + 1)];
+            s.puv = [f[0], f[1]];
+            s.pdepth = f[2];
+            for r in 0..3 {
+                s.ptex[r] = [f[3 + 3 * r], f[4 + 3 * r], f[5 + 3 * r]];
+            }
+            s.nv = f[12];
+        }
+        Some(s)
     }
 }

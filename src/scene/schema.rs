@@ -168,7 +168,7 @@ pub struct MaterialSpec {
     /// Tangent-space normal map, `0.5 n + 0.5`, x right, y up (as `brdfkit bake normal-map`).
     #[serde(default)]
     pub normal_map: Option<String>,
-    /// Grey height map in `[0, 1]` for `bump`.
+    /// Grey height map in `[0, 1]` for `bump` and the parallax effects.
     #[serde(default)]
     pub height_map: Option<String>,
 }
@@ -300,7 +300,8 @@ pub struct Common {
     pub objects: Option<Vec<usize>>,
 }
 
-/// The effects, with their own parameters. Issue 9's effects (parallax, NPR) are new variants.
+/// The effects, with their own parameters: issue 8's environment and surface effects, issue
+/// 9's parallax methods and NPR effects (resolved by `plan`, `parallax_fx`, `npr_fx`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum EffectObject {
@@ -367,6 +368,242 @@ pub enum EffectObject {
         #[serde(default)]
         lut_size: Option<usize>,
     },
+    /// Parallax offset mapping (Kaneko 2001): `bias` (−1), `offset_limiting` (false),
+    /// `occlusion` (fake occlusion `1 − k·D`, 0), plus the settings every parallax method takes.
+    ParallaxOffset {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        depth_scale: Option<f64>,
+        #[serde(default)]
+        bias: Option<f64>,
+        #[serde(default)]
+        offset_limiting: Option<bool>,
+        #[serde(default)]
+        occlusion: Option<f64>,
+        #[serde(default)]
+        shadow: Option<ShadowSpec>,
+        #[serde(default)]
+        silhouette: Option<bool>,
+    },
+    /// Steep parallax: a linear march of `steps` (32).
+    ParallaxSteep {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        depth_scale: Option<f64>,
+        #[serde(default)]
+        steps: Option<u32>,
+        #[serde(default)]
+        shadow: Option<ShadowSpec>,
+        #[serde(default)]
+        silhouette: Option<bool>,
+    },
+    /// Relief mapping: `linear_steps` (16), then `binary_steps` (8) bisections.
+    ParallaxRelief {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        depth_scale: Option<f64>,
+        #[serde(default)]
+        linear_steps: Option<u32>,
+        #[serde(default)]
+        binary_steps: Option<u32>,
+        #[serde(default)]
+        shadow: Option<ShadowSpec>,
+        #[serde(default)]
+        silhouette: Option<bool>,
+    },
+    /// Parallax occlusion mapping: `min_steps` (16) at normal view to `max_steps` (64) at
+    /// grazing view, then the secant.
+    ParallaxPom {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        depth_scale: Option<f64>,
+        #[serde(default)]
+        min_steps: Option<u32>,
+        #[serde(default)]
+        max_steps: Option<u32>,
+        #[serde(default)]
+        shadow: Option<ShadowSpec>,
+        #[serde(default)]
+        silhouette: Option<bool>,
+    },
+    /// Cone step mapping with the cone-step map baked from the height map: `steps` (64).
+    ParallaxConeStep {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        depth_scale: Option<f64>,
+        #[serde(default)]
+        steps: Option<u32>,
+        #[serde(default)]
+        shadow: Option<ShadowSpec>,
+        #[serde(default)]
+        silhouette: Option<bool>,
+    },
+    /// Gooch warm/cool shading: `cool` (`k_blue`, `[0, 0, 0.4]`), `warm` (`k_yellow`,
+    /// `[0.4, 0.4, 0]`), `alpha` (0.2), `beta` (0.6); the key light is `lights[0]`.
+    Gooch {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        cool: Option<[f64; 3]>,
+        #[serde(default)]
+        warm: Option<[f64; 3]>,
+        #[serde(default)]
+        alpha: Option<f64>,
+        #[serde(default)]
+        beta: Option<f64>,
+    },
+    /// Toon shading with baked ramps: `diffuse` (required: `tones`, `smooth`), `specular`
+    /// (`threshold`, `smooth`), `width` (256 texels), `filter` (`nearest` or `linear`).
+    Toon {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        diffuse: Option<DiffuseRampSpec>,
+        #[serde(default)]
+        specular: Option<SpecularRampSpec>,
+        #[serde(default)]
+        width: Option<usize>,
+        #[serde(default)]
+        filter: Option<String>,
+    },
+    /// Outline where `N·V < threshold` (0.3), in `color` (black).
+    OutlineNv {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        threshold: Option<f64>,
+        #[serde(default)]
+        color: Option<[f64; 3]>,
+    },
+    /// Inverted-hull outline: the shape offset by `width` (0.03 scene units) along its
+    /// normal, back faces drawn in `color` (black).
+    OutlineHull {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        width: Option<f64>,
+        #[serde(default)]
+        color: Option<[f64; 3]>,
+    },
+    /// Image-space edges of depth and normals: `operator` (`sobel`, `roberts`),
+    /// `depth_threshold` (0.1), `normal_threshold` (0.5), `color` (black).
+    OutlineEdges {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        operator: Option<String>,
+        #[serde(default)]
+        depth_threshold: Option<f64>,
+        #[serde(default)]
+        normal_threshold: Option<f64>,
+        #[serde(default)]
+        color: Option<[f64; 3]>,
+    },
+    /// Crosshatching by tone bands: `layers` (3), `spacing` (6 px), `line_width` (1.5 px),
+    /// `angle_deg` (45), `color` (ink, black), `paper` (white).
+    Hatching {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        layers: Option<u32>,
+        #[serde(default)]
+        spacing: Option<f64>,
+        #[serde(default)]
+        line_width: Option<f64>,
+        #[serde(default)]
+        angle_deg: Option<f64>,
+        #[serde(default)]
+        color: Option<[f64; 3]>,
+        #[serde(default)]
+        paper: Option<[f64; 3]>,
+    },
+    /// Ink and paint: flat `palette` colours (required) and an ink outline (`ink`, black) from
+    /// image-space edges (`operator`, `depth_threshold`, `normal_threshold`) that bleeds by
+    /// `bleed_radius` (1.5 px) jittered by `jitter` (0.5) of value noise (`noise_scale` 8 px,
+    /// `seed` 1).
+    InkPaint {
+        #[serde(default)]
+        enabled: Option<bool>,
+        #[serde(default)]
+        objects: Option<Vec<usize>>,
+        #[serde(default)]
+        palette: Option<Vec<[f64; 3]>>,
+        #[serde(default)]
+        ink: Option<[f64; 3]>,
+        #[serde(default)]
+        operator: Option<String>,
+        #[serde(default)]
+        depth_threshold: Option<f64>,
+        #[serde(default)]
+        normal_threshold: Option<f64>,
+        #[serde(default)]
+        bleed_radius: Option<f64>,
+        #[serde(default)]
+        jitter: Option<f64>,
+        #[serde(default)]
+        noise_scale: Option<f64>,
+        #[serde(default)]
+        seed: Option<u64>,
+    },
+}
+
+/// Self-shadowing of a parallax effect: a second march toward each light.
+#[derive(Clone, Copy, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadowSpec {
+    /// Samples of the march (16).
+    #[serde(default)]
+    pub steps: Option<u32>,
+    /// Penumbra width in relief depths (0: hard).
+    #[serde(default)]
+    pub softness: Option<f64>,
+}
+
+/// The diffuse toon ramp (`lut::toon`): `tones` equal bands of `N·L`.
+#[derive(Clone, Copy, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiffuseRampSpec {
+    #[serde(default)]
+    pub tones: Option<u32>,
+    #[serde(default)]
+    pub smooth: Option<f64>,
+}
+
+/// The specular toon ramp: one highlight band above `threshold` of `N·H`.
+#[derive(Clone, Copy, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecularRampSpec {
+    #[serde(default)]
+    pub threshold: Option<f64>,
+    #[serde(default)]
+    pub smooth: Option<f64>,
 }
 
 impl EffectObject {
@@ -380,6 +617,18 @@ impl EffectObject {
             EffectObject::NormalMap { .. } => "normal_map",
             EffectObject::Bump { .. } => "bump",
             EffectObject::Ibl { .. } => "ibl",
+            EffectObject::ParallaxOffset { .. } => "parallax_offset",
+            EffectObject::ParallaxSteep { .. } => "parallax_steep",
+            EffectObject::ParallaxRelief { .. } => "parallax_relief",
+            EffectObject::ParallaxPom { .. } => "parallax_pom",
+            EffectObject::ParallaxConeStep { .. } => "parallax_cone_step",
+            EffectObject::Gooch { .. } => "gooch",
+            EffectObject::Toon { .. } => "toon",
+            EffectObject::OutlineNv { .. } => "outline_nv",
+            EffectObject::OutlineHull { .. } => "outline_hull",
+            EffectObject::OutlineEdges { .. } => "outline_edges",
+            EffectObject::Hatching { .. } => "hatching",
+            EffectObject::InkPaint { .. } => "ink_paint",
         }
     }
 
@@ -401,6 +650,42 @@ impl EffectObject {
                 enabled, objects, ..
             }
             | EffectObject::Ibl {
+                enabled, objects, ..
+            }
+            | EffectObject::ParallaxOffset {
+                enabled, objects, ..
+            }
+            | EffectObject::ParallaxSteep {
+                enabled, objects, ..
+            }
+            | EffectObject::ParallaxRelief {
+                enabled, objects, ..
+            }
+            | EffectObject::ParallaxPom {
+                enabled, objects, ..
+            }
+            | EffectObject::ParallaxConeStep {
+                enabled, objects, ..
+            }
+            | EffectObject::Gooch {
+                enabled, objects, ..
+            }
+            | EffectObject::Toon {
+                enabled, objects, ..
+            }
+            | EffectObject::OutlineNv {
+                enabled, objects, ..
+            }
+            | EffectObject::OutlineHull {
+                enabled, objects, ..
+            }
+            | EffectObject::OutlineEdges {
+                enabled, objects, ..
+            }
+            | EffectObject::Hatching {
+                enabled, objects, ..
+            }
+            | EffectObject::InkPaint {
                 enabled, objects, ..
             } => (enabled, objects),
         };

@@ -1,0 +1,311 @@
+//! Parallax effects in a scene (issue 9): the five methods of `surface::parallax` as scene
+//! effects, with self-shadowing and silhouettes, resolved from `effects[k]` with JSON-path
+//! errors, and the per-pixel step of the surface stage that runs them.
+//!
+//! | effect | settings (defaults) | method |
+//! |---|---|---|
+//! | `parallax_offset` | `bias` (−1), `offset_limiting` (false), `occlusion` (0: fake occlusion `1 − k·D`) | one height read |
+//! | `parallax_steep` | `steps` (32) | linear march |
+//! | `parallax_relief` | `linear_steps` (16), `binary_steps` (8) | march, then bisection |
+//! | `parallax_pom` | `min_steps` (16), `max_steps` (64) | march with more steps at grazing view, then the secant |
+//! | `parallax_cone_step` | `steps` (64) | cone stepping on the cone-step map baked from the height map |
+//! | every one | `depth_scale` (0.02), `shadow` (`{"steps": 16, "softness": 0}`: self-shadowing toward each light), `silhouette` (false) | |
+//!
+//! **The tangent-space ray.** The height map is carved below the surface (the polygon is
+//! the top of the relief, `h = 1`; `surface::heightfield`). The view vector `wo` goes to
+//! texture space through the tangent frame of the UV derivatives: `v = (wo·T/|∂p/∂u|,
+//! wo·B'/|∂p/∂v|, wo·N/|∂p/∂v|)`, normalized, where `B'` is `−B` because the scene's `v`
+//! grows up the image and the height field's rows grow down (`v_field = 1 − v`). One
+//! texture unit of depth is therefore `|∂p/∂v|` scene units (for a unit sphere, π; for a
+//! quad, the world length of one `v` repeat), and the UV shift is right on stretched
+//! parametrizations (a sphere's `u` near the poles).
+//!
+//! **Silhouettes.** On a sphere, the relief follows a surface that bends away by
+//! `½ s²/r` over an arc `s`: in these texture units the curvatures are `κ_u = |∂p/∂u|²/(r
+//! |∂p/∂v|)` and `κ_v = |∂p/∂v|/r`, set per pixel, and a ray that climbs back out is
+//! discarded (the pixel shows what lies behind). On a quad a hit outside the quad's UV
+//! range `[0, uv_scale]²` is discarded. A mesh has no curvature here: refused.
+//!
+//! A flat white height map (`h = 1` everywhere) is the top plane itself: every method then
+//! returns the input position, so the image is the image without parallax (tested). A
+//! flat grey map is a plane *below* the surface, seen shifted, as it should be.
+
+use super::schema::{at, EffectObject, ShadowSpec};
+use crate::error::Result;
+use crate::surface::parallax::{Method, Parallax, Shadow, Silhouette, MAX_STEPS};
+use serde::Serialize;
+use std::path::Path;
+
+/// Relief depth in texture units when the scene does not give one.
+pub const DEFAULT_DEPTH_SCALE: f64 = 0.02;
+
+/// Self-shadowing settings of a planned parallax effect.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ShadowFx {
+    pub steps: u32,
+    pub softness: f64,
+}
+
+/// A resolved parallax effect (what `--explain` and `--json` show, and the tracer settings).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ParallaxFx {
+    /// `offset`, `steep`, `relief`, `pom` or `cone_step`.
+    pub method: &'static str,
+    pub depth_scale: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bias: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub offset_limiting: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub occlusion: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub linear_steps: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub binary_steps: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_steps: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shadow: Option<ShadowFx>,
+    pub silhouette: bool,
+    /// The tracer settings (curvature is set per pixel on spheres).
+    #[serde(skip)]
+    pub settings: Parallax,
+}
+
+impl ParallaxFx {
+    /// The scene name of the effect.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self.method {
+            "offset" => "parallax_offset",
+            "steep" => "parallax_steep",
+            "relief" => "parallax_relief",
+            "pom" => "parallax_pom",
+            _ => "parallax_cone_step",
+        }
+    }
+
+    /// What `--explain` lists in the per-pixel work.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        match self.settings.method {
+            Method::Offset { .. } => "parallax offset mapping: one height read".into(),
+            Method::Steep { steps } => format!("steep parallax: {steps}-step march"),
+            Method::Relief {
+                linear_steps,
+                binary_steps,
+            } => format!(
+                "relief mapping: {linear_steps}-step march + {binary_steps} bisections"
+            ),
+            Method::Pom {
+                min_steps,
+                max_steps,
+            } => format!(
+                "parallax occlusion mapping: {min_steps}–{max_steps} steps (more at grazing view) + secant"
+            ),
+            Method::ConeStep { steps } => {
+                format!("cone step mapping: {steps} steps on the baked cone-step map")
+            }
+            Method::None => "no parallax".into(),
+        }
+    }
+}
+
+fn steps(file: &Path, path: &str, n: Option<u32>, default: u32) -> Result<u32> {
+    let n = n.unwrap_or(default);
+    if n == 0 || n > MAX_STEPS {
+        return Err(at(
+            file,
+            path,
+            format!("got {n} steps, expected 1 to {MAX_STEPS}"),
+        ));
+    }
+    Ok(n)
+}
+
+/// Resolves a parallax effect (`None` for any other effect). `epath` is `effects[k]`.
+pub fn resolve(file: &Path, epath: &str, e: &EffectObject) -> Result<Option<ParallaxFx>> {
+    let p = |field: &str| format!("{epath}.{field}");
+    let (depth_scale, shadow, silhouette) = match e {
+        EffectObject::ParallaxOffset {
+            depth_scale,
+            shadow,
+            silhouette,
+            ..
+        }
+        | EffectObject::ParallaxSteep {
+            depth_scale,
+            shadow,
+            silhouette,
+            ..
+        }
+        | EffectObject::ParallaxRelief {
+            depth_scale,
+            shadow,
+            silhouette,
+            ..
+        }
+        | EffectObject::ParallaxPom {
+            depth_scale,
+            shadow,
+            silhouette,
+            ..
+        }
+        | EffectObject::ParallaxConeStep {
+            depth_scale,
+            shadow,
+            silhouette,
+            ..
+        } => (depth_scale, shadow, silhouette),
+        _ => return Ok(None),
+    };
+    let s = depth_scale.unwrap_or(DEFAULT_DEPTH_SCALE);
+    if !(s.is_finite() && s > 0.0 && s <= 1.0) {
+        return Err(at(
+            file,
+            &p("depth_scale"),
+            format!("got {s}, expected a relief depth in (0, 1] texture units"),
+        ));
+    }
+    let shadow_fx = match shadow {
+        None => None,
+        Some(ShadowSpec { steps: n, softness }) => {
+            let n = steps(file, &p("shadow.steps"), *n, 16)?;
+            let soft = softness.unwrap_or(0.0);
+            if !(soft.is_finite() && soft >= 0.0) {
+                return Err(at(
+                    file,
+                    &p("shadow.softness"),
+                    format!("got {soft}, expected a finite penumbra width ≥ 0 (relief depths)"),
+                ));
+            }
+            Some(ShadowFx {
+                steps: n,
+                softness: soft,
+            })
+        }
+    };
+    let mut fx = ParallaxFx {
+        method: "",
+        depth_scale: s,
+        bias: None,
+        offset_limiting: None,
+        occlusion: None,
+        steps: None,
+        linear_steps: None,
+        binary_steps: None,
+        min_steps: None,
+        max_steps: None,
+        shadow: shadow_fx,
+        silhouette: silhouette.unwrap_or(false),
+        settings: Parallax::default(),
+    };
+    let method = match e {
+        EffectObject::ParallaxOffset {
+            bias,
+            offset_limiting,
+            occlusion,
+            ..
+        } => {
+            let b = bias.unwrap_or(-1.0);
+            if !b.is_finite() {
+                return Err(at(
+                    file,
+                    &p("bias"),
+                    format!("got {b}, expected a finite number (−1 keeps the top in place)"),
+                ));
+            }
+            let k = occlusion.unwrap_or(0.0);
+            if !(k.is_finite() && (0.0..=1.0).contains(&k)) {
+                return Err(at(
+                    file,
+                    &p("occlusion"),
+                    format!("got {k}, expected a fake-occlusion strength in [0, 1]"),
+                ));
+            }
+            fx.method = "offset";
+            fx.bias = Some(b);
+            fx.offset_limiting = Some(offset_limiting.unwrap_or(false));
+            fx.occlusion = Some(k);
+            Method::Offset {
+                bias: b,
+                offset_limiting: offset_limiting.unwrap_or(false),
+            }
+        }
+        EffectObject::ParallaxSteep { steps: n, .. } => {
+            let n = steps(file, &p("steps"), *n, 32)?;
+            fx.method = "steep";
+            fx.steps = Some(n);
+            Method::Steep { steps: n }
+        }
+        EffectObject::ParallaxRelief {
+            linear_steps,
+            binary_steps,
+            ..
+        } => {
+            let n = steps(file, &p("linear_steps"), *linear_steps, 16)?;
+            let m = binary_steps.unwrap_or(8);
+            if m > 64 {
+                return Err(at(
+                    file,
+                    &p("binary_steps"),
+                    format!("got {m}, expected 0 to 64 bisections"),
+                ));
+            }
+            fx.method = "relief";
+            fx.linear_steps = Some(n);
+            fx.binary_steps = Some(m);
+            Method::Relief {
+                linear_steps: n,
+                binary_steps: m,
+            }
+        }
+        EffectObject::ParallaxPom {
+            min_steps,
+            max_steps,
+            ..
+        } => {
+            let lo = steps(file, &p("min_steps"), *min_steps, 16)?;
+            let hi = steps(file, &p("max_steps"), *max_steps, 64.max(lo))?;
+            if lo > hi {
+                return Err(at(
+                    file,
+                    &p("min_steps"),
+                    format!("got {lo}, expected at most max_steps = {hi}"),
+                ));
+            }
+            fx.method = "pom";
+            fx.min_steps = Some(lo);
+            fx.max_steps = Some(hi);
+            Method::Pom {
+                min_steps: lo,
+                max_steps: hi,
+            }
+        }
+        EffectObject::ParallaxConeStep { steps: n, .. } => {
+            let n = steps(file, &p("steps"), *n, 64)?;
+            fx.method = "cone_step";
+            fx.steps = Some(n);
+            Method::ConeStep { steps: n }
+        }
+        _ => return Ok(None),
+    };
+    fx.settings = Parallax {
+        method,
+        depth_scale: s,
+        shadow: shadow_fx.map_or(Shadow::default(), |sh| Shadow {
+            steps: sh.steps,
+            softness: sh.softness,
+        }),
+        silhouette: Silhouette::default(),
+    };
+    // Everything above was checked field by field; this is the library's own check.
+    fx.settings
+        .validate()
+        .map_err(|err| at(file, epath, err.to_string()))?;
+    Ok(Some(fx))
+}
