@@ -24,7 +24,15 @@ fn brdfkit(args: &[&str], stdin: Option<&str>) -> Run {
     {
         let mut input = child.stdin.take().unwrap();
         if let Some(s) = stdin {
-            input.write_all(s.as_bytes()).unwrap();
+            // brdfkit may reject its arguments and exit before reading stdin: a broken pipe
+            // here is that case, and the exit code and stderr below are what the test checks.
+            if let Err(e) = input.write_all(s.as_bytes()) {
+                assert_eq!(
+                    e.kind(),
+                    std::io::ErrorKind::BrokenPipe,
+                    "writing stdin: {e}"
+                );
+            }
         }
     }
     let out = child.wait_with_output().unwrap();
