@@ -173,38 +173,48 @@ fn run(exe: &Path, params: &[f32], pairs: &[(DVec3, DVec3)]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// The grid: θ to 85° (both), several azimuths, and the mirror configurations.
+/// The grid: θ to 85° (both), several azimuths, and the mirror configurations; plus, for
+/// each direction, views 0.05° to 4° off its mirror direction in θ and in φ, the flanks of
+/// the narrow lobes (at n = 1e5 Phong falls to 1e-6 of its peak within 0.9°).
 fn pairs() -> Vec<(DVec3, DVec3)> {
     let thetas = [0.0, 5.0, 20.0, 35.0, 50.0, 65.0, 75.0, 85.0];
     let phis = [0.0, 40.0, 90.0, 135.0, 180.0, 250.0, 320.0];
-    let dirs: Vec<DVec3> = thetas
+    let angles: Vec<(f64, f64)> = thetas
         .iter()
         .flat_map(|t| phis.iter().map(move |p| (*t, *p)))
-        .map(|(t, p): (f64, f64)| spherical_direction(t.to_radians(), p.to_radians()))
         .collect();
+    let dir = |(t, p): (f64, f64)| spherical_direction(t.to_radians(), p.to_radians());
+    // What the shader sees: directions rounded to float32.
+    let r = |w: DVec3| {
+        DVec3::new(
+            f64::from(w.x as f32),
+            f64::from(w.y as f32),
+            f64::from(w.z as f32),
+        )
+    };
     let mut out = Vec::new();
-    for l in &dirs {
-        for v in &dirs {
-            // What the shader sees: directions rounded to float32.
-            let r = |w: &DVec3| {
-                DVec3::new(
-                    f64::from(w.x as f32),
-                    f64::from(w.y as f32),
-                    f64::from(w.z as f32),
-                )
-            };
-            out.push((r(l), r(v)));
+    for &l in &angles {
+        for &v in &angles {
+            out.push((r(dir(l)), r(dir(v))));
+        }
+        for off in [0.05, 0.2, 1.0, 4.0] {
+            let (t, p) = (l.0.max(1.0), l.1 + 180.0);
+            out.push((r(dir(l)), r(dir((t + off, p)))));
+            out.push((r(dir(l)), r(dir((t, p + off)))));
         }
     }
     out
 }
 
-/// Parameter sets: the defaults, and values at a quarter, half and three quarters of each
-/// range (in the spec's scale: n = 17.8, 316, 5623 for Phong) with coloured albedos.
+/// Parameter sets: the defaults, and values at a quarter, half, three quarters and the end
+/// of each range (in the spec's scale: n = 17.8, 316, 5623, 1e5 for Phong) with coloured
+/// albedos. Every value is rounded to float32, the precision of the shader's uniforms, so that
+/// both sides see the same parameters (Lafortune's `cxy` rounded alone moves its lobe by
+/// `n · 6e-8`).
 fn parameter_sets(model: &str) -> Vec<Vec<(String, String)>> {
     let m = registry::build_default(model, None).unwrap();
     let mut sets = vec![Vec::new()];
-    for frac in [0.25, 0.5, 0.75] {
+    for frac in [0.25, 0.5, 0.75, 1.0] {
         let mut kv = Vec::new();
         for s in m.param_specs() {
             let v = match (s.kind, s.name) {
@@ -215,40 +225,52 @@ fn parameter_sets(model: &str) -> Vec<Vec<(String, String)>> {
                         Scale::Log => (s.min.ln() + frac * (s.max.ln() - s.min.ln())).exp(),
                         Scale::Linear => s.min + frac * (s.max - s.min),
                     };
-                    format!("{x}")
+                    format!("{}", float32_within(x, s.min, s.max))
                 }
             };
-            kv.push((s.name.to_string(), v));
+            kv.push((s.name.to_string(), as_float32(&v)));
         }
         sets.push(kv);
     }
     sets
 }
 
-/// The exponent parameters, whose `pow(x, n)` turns one float32 ulp of `x` (6e-8 near 1)
-/// into a relative error of about `n · 6e-8` whatever the shader does.
-const EXPONENTS: [&str; 3] = ["n", "nu", "nv"];
-
-/// What float32 allows for a parameter set: 1e-4, or two ulps of `x` amplified by the
-/// largest exponent.
-fn tolerance(kv: &[(String, String)]) -> f64 {
-    let n_max = kv
-        .iter()
-        .filter(|(k, _)| EXPONENTS.contains(&k.as_str()))
-        .map(|(_, v)| v.parse::<f64>().unwrap())
-        .fold(0.0, f64::max);
-    f64::max(1e-4, 2.0 * 6e-8 * n_max)
+/// `x` rounded to float32, moved by one float32 step back into `[min, max]` if rounding
+/// left the range (the end of σ's range, π/2, rounds up).
+fn float32_within(x: f64, min: f64, max: f64) -> f64 {
+    let mut y = x as f32;
+    if f64::from(y) > max {
+        y = f32::from_bits(y.to_bits() - 1);
+    } else if f64::from(y) < min {
+        y = f32::from_bits(y.to_bits() + 1);
+    }
+    f64::from(y)
 }
 
-/// The worst error of one shader over the grid and parameter sets, as a multiple of the
-/// set's tolerance, its relative error and where. `tag` names the files; `model` the
-/// registry model the shader must equal.
-fn worst_error(dir: &Path, model: &str, tag: &str, text: &str) -> (f64, f64, String) {
+/// A `-p` value (`x` or `r,g,b`) with each number rounded to float32.
+fn as_float32(v: &str) -> String {
+    v.split(',')
+        .map(|x| format!("{}", f64::from(x.parse::<f64>().unwrap() as f32)))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Every shader must match its model to this relative error (floor 1e-20 1/sr) over the
+/// whole grid, the largest exponents of each range included.
+const TOLERANCE: f64 = 1e-4;
+
+/// The worst error of one shader over the grid and parameter sets: its relative error
+/// against the Rust model at the same float32 vectors, and where; and, reported only, the
+/// worst error against the model at the directions of those vectors (normalized in f64).
+/// The two references differ: a float32 "unit" vector has length 1 ± 1.2e-7, and
+/// `max(0, r·wo)^n` turns that into `n · 1.2e-7` (Phong at n = 1e5: 6e-3), as a half vector
+/// from `wi + wo` tilts by the difference of the two lengths. `tag` names the files; `model`
+/// the registry model the shader must equal.
+fn worst_error(dir: &Path, model: &str, tag: &str, text: &str) -> (f64, String, f64) {
     let exe = compile(dir, tag, text);
     let pairs = pairs();
-    let mut worst = (0.0, 0.0, String::new());
+    let mut worst = (0.0, String::new(), 0.0);
     for kv in parameter_sets(model) {
-        let tol = tolerance(&kv);
         let name = model;
         let model = registry::build(name, None, &kv).unwrap();
         let params: Vec<f32> = model.params().iter().map(|v| *v as f32).collect();
@@ -256,17 +278,17 @@ fn worst_error(dir: &Path, model: &str, tag: &str, text: &str) -> (f64, f64, Str
         assert_eq!(got.len(), pairs.len(), "{name}: output lines");
         for ((l, v), g) in pairs.iter().zip(&got) {
             let want = model.eval(*l, *v).to_array();
+            let at_direction = model.eval(l.normalize(), v.normalize()).to_array();
             for c in 0..3 {
                 // Relative, with a floor far below any value a shader can show.
-                let err = (g[c] - want[c]).abs() / want[c].abs().max(1e-20);
-                if err / tol > worst.0 {
-                    worst = (
-                        err / tol,
-                        err,
-                        format!(
-                            "{kv:?} L={l} V={v} channel {c}: float32 {:.7e}, Rust {:.7e}",
-                            g[c], want[c]
-                        ),
+                let rel = |w: f64| (g[c] - w).abs() / w.abs().max(1e-20);
+                worst.2 = f64::max(worst.2, rel(at_direction[c]));
+                let err = rel(want[c]);
+                if err > worst.0 {
+                    worst.0 = err;
+                    worst.1 = format!(
+                        "{kv:?} L={l} V={v} channel {c}: float32 {:.7e}, Rust {:.7e}",
+                        g[c], want[c]
                     );
                 }
             }
@@ -276,16 +298,18 @@ fn worst_error(dir: &Path, model: &str, tag: &str, text: &str) -> (f64, f64, Str
 }
 
 #[test]
-/// Every shader within 1e-4 relative of its Rust model (floor 1e-20 1/sr), except where an
-/// exponent above ~830 makes float32 itself the limit (then two ulps of the base times n).
+/// Every shader within 1e-4 relative of its Rust model (floor 1e-20 1/sr) at every pair and
+/// parameter set, exponents up to the end of their ranges (n = 1e5) included.
 fn shaders_compute_the_rust_models_in_float32() {
     let dir = tempfile::tempdir().unwrap();
     let mut failures = Vec::new();
     for name in registry::names() {
         let text = std::fs::read_to_string(root().join(format!("brdfs/{name}.brdf"))).unwrap();
-        let (ratio, err, at) = worst_error(dir.path(), name, name, &text);
-        println!("{name:18} worst: relative error {err:.2e}, {ratio:.2} of its tolerance ({at})");
-        if ratio > 1.0 {
+        let (err, at, dir) = worst_error(dir.path(), name, name, &text);
+        println!(
+            "{name:18} worst: relative error {err:.2e} (against the directions {dir:.2e}) ({at})"
+        );
+        if err > TOLERANCE {
             failures.push(format!("{name}: {err:.2e} at {at}"));
         }
     }
@@ -306,10 +330,26 @@ fn a_shader_that_differs_from_its_model_is_caught() {
         "float vis = 0.25 / ((wi.z + bk_ggx_excess(wi)) * (wo.z + bk_ggx_excess(wo)));",
     );
     assert_ne!(doctored, text, "the doctoring must change the shader");
-    let (ratio, err, _) = worst_error(dir.path(), "ggx", "ggx-separable", &doctored);
+    let (err, _, _) = worst_error(dir.path(), "ggx", "ggx-separable", &doctored);
+    assert!(err > 1e-2, "separable G went unnoticed: {err:e}");
+}
+
+#[test]
+/// The float32 loss the shaders avoid is caught: Phong with `pow(max(dot(r, wo), 0), n)`
+/// (the form before `bk_pow_1m`) misses 1e-4 at the large exponents.
+fn a_shader_that_loses_float32_precision_is_caught() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root().join("brdfs/phong.brdf")).unwrap();
+    let doctored = text.replace(
+        "bk_pow_1m(d, n)",
+        "pow(max(-wi.x * wo.x - wi.y * wo.y + wi.z * wo.z, 0.0), n)",
+    );
+    assert_ne!(doctored, text, "the doctoring must change the shader");
+    let (err, at, _) = worst_error(dir.path(), "phong", "phong-pow", &doctored);
+    println!("pow(r.wo, n): relative error {err:.2e} ({at})");
     assert!(
-        ratio > 1.0 && err > 1e-2,
-        "separable G went unnoticed: {err:e}"
+        err > TOLERANCE,
+        "pow(r.wo, n) went unnoticed: {err:e} ({at})"
     );
 }
 

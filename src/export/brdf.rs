@@ -19,7 +19,7 @@
 //!
 //! | piece | where |
 //! |---|---|
-//! | GLSL of a model | `src/export/glsl/MODEL.glsl`, after `prelude.glsl` and the shared pieces it needs (`beckmann_ndf`, `beckmann_smith`, `vcavity`) |
+//! | GLSL of a model | `src/export/glsl/MODEL.glsl`, after `prelude.glsl` and the shared pieces it needs (`beckmann_ndf`, `beckmann_smith`, `vcavity`, `pow1m`: `(1 - d)^n` from `d` for the large exponents) |
 //! | parameter names, ranges, defaults | the model's `param_specs()` and `params()` (a fit's values become the defaults) |
 //! | discrete choices (`d`, `g`, `fresnel`) | the shaders implement the default choice only; others are refused by name |
 //! | variants | the default variant only; others are refused by name |
@@ -40,6 +40,7 @@ const PRELUDE: &str = include_str!("glsl/prelude.glsl");
 const BECKMANN_NDF: &str = include_str!("glsl/beckmann_ndf.glsl");
 const BECKMANN_SMITH: &str = include_str!("glsl/beckmann_smith.glsl");
 const VCAVITY: &str = include_str!("glsl/vcavity.glsl");
+const POW_1M: &str = include_str!("glsl/pow1m.glsl");
 
 /// The GLSL of one model: shared pieces (in order) and its own file, which defines `BRDF`.
 struct Shader {
@@ -62,12 +63,12 @@ static SHADERS: &[Shader] = &[
     },
     Shader {
         model: "phong",
-        pieces: &[],
+        pieces: &[POW_1M],
         body: include_str!("glsl/phong.glsl"),
     },
     Shader {
         model: "blinn-phong",
-        pieces: &[],
+        pieces: &[POW_1M],
         body: include_str!("glsl/blinn-phong.glsl"),
     },
     Shader {
@@ -92,7 +93,7 @@ static SHADERS: &[Shader] = &[
     },
     Shader {
         model: "heidrich-seidel",
-        pieces: &[],
+        pieces: &[POW_1M],
         body: include_str!("glsl/heidrich-seidel.glsl"),
     },
     Shader {
@@ -102,12 +103,12 @@ static SHADERS: &[Shader] = &[
     },
     Shader {
         model: "lafortune",
-        pieces: &[],
+        pieces: &[POW_1M],
         body: include_str!("glsl/lafortune.glsl"),
     },
     Shader {
         model: "ashikhmin-shirley",
-        pieces: &[],
+        pieces: &[POW_1M],
         body: include_str!("glsl/ashikhmin-shirley.glsl"),
     },
 ];

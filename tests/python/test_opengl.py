@@ -11,8 +11,9 @@ the Rust side.
     error is up to 2⁻⁸ × the largest neighbour difference (reported in the note).
 (b) BRDF Explorer `.brdf` files in brdfs/: every registered model must have one; each is
     compiled with its parameters as uniforms and run over a grid of directions × parameter
-    values against `brdfkit eval --dirs` (1e-4 relative, float32; values under 1e-6 × the
-    largest of the set are compared absolutely at that scale).
+    values (exponents up to the end of their ranges, every value rounded to float32 on both
+    sides) against `brdfkit eval --dirs` at the same float32 vectors (1e-4 relative, float32;
+    values under 1e-6 × the largest of the set are compared absolutely at that scale).
 """
 import math
 import re
@@ -122,28 +123,51 @@ def parse_brdf(path):
 
 
 def grid_pairs():
-    """θi, θo over 0…85°, Δφ over 0…180°: 8 × 8 × 7 = 448 pairs (in-plane, retro, mirror)."""
+    """θi, θo over 0…85°, Δφ over 0…180°: 8 × 8 × 7 = 448 pairs (in-plane, retro); plus, for
+    each θi, the mirror direction and views 0.05° to 4° off it in θ and in φ (8 × 9 = 72), the
+    peak and flanks of the narrow lobes (Phong at n = 1e5 falls to 1e-6 of its peak within
+    0.9°). Rounded to float32: both sides get the same vectors."""
     th = np.radians(np.linspace(0, 85, 8))
     ph = np.radians(np.linspace(0, 180, 7))
+    sph = lambda t, p: [math.sin(t) * math.cos(p), math.sin(t) * math.sin(p), math.cos(t)]
     wi, wo = [], []
     for a in th:
         for b in th:
             for p in ph:
-                wi.append([math.sin(a), 0.0, math.cos(a)])
-                wo.append([math.sin(b) * math.cos(p + 0.3), math.sin(b) * math.sin(p + 0.3), math.cos(b)])
+                wi.append(sph(a, 0.0))
+                wo.append(sph(b, p + 0.3))
+        a = max(a, math.radians(1.0))
+        for off in np.radians([0.0, 0.05, 0.2, 1.0, 4.0]):
+            for dt, dp in ((off, 0.0), (0.0, off)) if off else ((0.0, 0.0),):
+                wi.append(sph(a, 0.0))
+                wo.append(sph(a + dt, math.pi + dp))
     return np.array(wi, dtype=np.float32).astype(float), np.array(wo, dtype=np.float32).astype(float)
+
+
+def float32_within(x, lo, hi):
+    """x rounded to float32 (the precision of the shader's uniforms, so both sides see the
+    same value: Lafortune's cxy rounded alone moves its lobe by n · 6e-8), moved one float32
+    step back into [lo, hi] if rounding left the range."""
+    y = np.float32(x)
+    if float(y) > hi:
+        y = np.nextafter(y, np.float32(-np.inf))
+    elif float(y) < lo:
+        y = np.nextafter(y, np.float32(np.inf))
+    return float(y)
 
 
 def param_sets(params, spec):
     """The defaults, then each float parameter at 25 % and 75 % of its range (geometric for
-    log-scaled parameters) with the others at their defaults."""
+    log-scaled parameters) with the others at their defaults, and the log-scaled ones (the
+    exponents and roughnesses) also at the end of their range (n = 1e5 for Phong); every
+    value rounded to float32."""
     scale = {p["name"]: p["scale"] for p in spec["params"]}
     base = {}
     for kind, name, rest in params:
         if kind == "float":
-            base[name] = float(rest[2])
+            base[name] = float32_within(float(rest[2]), float(rest[0]), float(rest[1]))
         elif kind == "color":
-            base[name] = tuple(float(x) for x in rest[:3])
+            base[name] = tuple(float(np.float32(x)) for x in rest[:3])
         else:
             base[name] = rest[0].lower() in ("1", "true")
     sets = [dict(base)]
@@ -151,13 +175,14 @@ def param_sets(params, spec):
         if kind != "float":
             continue
         lo, hi = float(rest[0]), float(rest[1])
-        for q in (0.25, 0.75):
-            if scale.get(name) == "log" and lo > 0:
+        log = scale.get(name) == "log" and lo > 0
+        for q in (0.25, 0.75, 1.0) if log else (0.25, 0.75):
+            if log:
                 v = lo * (hi / lo) ** q
             else:
                 v = lo + q * (hi - lo)
             s = dict(base)
-            s[name] = v
+            s[name] = float32_within(v, lo, hi)
             sets.append(s)
     return sets
 
@@ -239,3 +264,16 @@ def test_the_brdf_runner_passes_a_right_file_and_catches_a_wrong_one(tmp_path, r
     bad.write_text(LAMBERT.replace("PI_VALUE", "3.0"))
     worst, _ = brdf_file_error(bad, registry, model="lambert")
     assert worst > 1e-2, worst
+
+
+def test_the_brdf_runner_catches_float32_precision_loss(tmp_path, registry):
+    """Phong with pow(max(dot(r, wo), 0), n), the form before bk_pow_1m, misses 1e-4 at the
+    large exponents on llvmpipe: the runner sees float32 precision loss, not only wrong
+    formulas."""
+    text = (BRDFS / "phong.brdf").read_text()
+    doctored = text.replace("bk_pow_1m(d, n)", "pow(max(-wi.x * wo.x - wi.y * wo.y + wi.z * wo.z, 0.0), n)")
+    assert doctored != text, "the doctoring must change the shader"
+    bad = tmp_path / "phong-pow.brdf"
+    bad.write_text(doctored)
+    worst, _ = brdf_file_error(bad, registry, model="phong")
+    assert worst > 1e-4, worst

@@ -18,17 +18,17 @@ vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)
     vec3 diffuse = kd * (28.0 / (23.0 * BK_PI) * (1.0 - f0) * bk_one_minus_pow5(wi.z)
         * bk_one_minus_pow5(wo.z));
     vec3 s = wi + wo;
-    float len = length(s);
+    float x2 = s.x * s.x;
+    float y2 = s.y * s.y;
+    float len = sqrt(x2 + y2 + s.z * s.z);
     if (len <= 0.0) return diffuse;
-    vec3 h = s / len;
     // dot(h, wi) = dot(h, wo) = |wi + wo|/2 > 0.
     float h_dot_wi = 0.5 * len;
-    // nu cos^2(phi_h) + nv sin^2(phi_h) as (nu hx^2 + nv hy^2)/(hx^2 + hy^2): no 1 - dot(n, h)^2 to cancel; at
-    // h = n, dot(n, h)^e = 1 for any e.
-    float x2 = h.x * h.x;
-    float y2 = h.y * h.y;
+    // nu cos^2(phi_h) + nv sin^2(phi_h) as (nu hx^2 + nv hy^2)/(hx^2 + hy^2) (h = s/|s|): no
+    // 1 - dot(n, h)^2 to cancel; at h = n, dot(n, h)^e = 1 for any e.
     float e = x2 + y2 > 0.0 ? (nu * x2 + nv * y2) / (x2 + y2) : nu;
-    float lobe = pow(min(h.z, 1.0), e);
+    // dot(n, h)^e from 1 - cos(theta_h) = |s x N|^2 / (|s| (|s| + s.z)), as in blinn-phong.
+    float lobe = bk_pow_1m((x2 + y2) / (len * (len + s.z)), e);
     float denom = max(h_dot_wi * max(wi.z, wo.z), 1e-30);
     float c = 1.0 - clamp(h_dot_wi, 0.0, 1.0);
     float c2 = c * c;

@@ -31,6 +31,29 @@ float bk_gaussian_norm(float width)
     return 2.0 * BK_PI * sum;
 }
 
+// The angle atan2(rho, z) for rho, z >= 0, to a relative 3e-7. GLSL allows atan 4096 ulps
+// and llvmpipe's is off by 2.1e-5 (measured), which exp(-(theta_h/m)^2) multiplies by
+// 2 (theta_h/m)^2 (5e-4 at m = 0.0056). Two half-angle steps, tan(theta/2) = rho/(|(rho, z)| + z)
+// and tan(theta/4) = t/(1 + sqrt(1 + t^2)), leave an argument below tan(pi/8) = 0.414 for the
+// series atan(x) = x - x^3/3 + ... - x^19/19 (truncation 1e-9).
+float bk_atan2_positive(float rho, float z)
+{
+    float t2 = rho / (sqrt(rho * rho + z * z) + z);
+    float x = t2 / (1.0 + sqrt(1.0 + t2 * t2));
+    float x2 = x * x;
+    float s = -1.0 / 19.0;
+    s = 1.0 / 17.0 + x2 * s;
+    s = -1.0 / 15.0 + x2 * s;
+    s = 1.0 / 13.0 + x2 * s;
+    s = -1.0 / 11.0 + x2 * s;
+    s = 1.0 / 9.0 + x2 * s;
+    s = -1.0 / 7.0 + x2 * s;
+    s = 1.0 / 5.0 + x2 * s;
+    s = -1.0 / 3.0 + x2 * s;
+    s = 1.0 + x2 * s;
+    return 4.0 * x * s;
+}
+
 vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)
 {
     vec3 wi = bk_local(L, N, X, Y);
@@ -41,8 +64,8 @@ vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)
     float len = length(s);
     if (len <= 0.0) return diffuse;
     vec3 h = s / len;
-    // theta_h from atan2 keeps full precision at the pole (no acos).
-    float t = atan(length(h.xy), h.z) / m;
+    // theta_h from atan2 keeps full precision at the pole (no acos); h.z > 0 here.
+    float t = bk_atan2_positive(length(h.xy), h.z) / m;
     float D = exp(-t * t) / bk_gaussian_norm(m);
     return diffuse + ks * (D * bk_vcavity_visibility(wi, wo, h));
 }

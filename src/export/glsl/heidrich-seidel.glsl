@@ -25,12 +25,15 @@ vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)
     if (wi.z <= 0.0 || wo.z <= 0.0) return vec3(0.0);
     // 1/A(n) with y = (n + 3)/2: A = 2 sqrt(pi) Gamma(y)/Gamma(y + 1/2).
     float inv_a = bk_gamma_half_ratio(0.5 * (n + 3.0)) / (2.0 * sqrt(BK_PI));
-    // sin(w, t) = sqrt(1 - dot(w, t)^2) from w.x alone, as in Rust: at the lobe's peak
-    // (wo.x = -wi.x) the lobe is then sin^2 + x^2 = 1 to the last bit even for float32 inputs
-    // that are not exactly unit (|(w.y, w.z)| would leave 1 - 1e-7, which n = 1000 turns
-    // into 1e-4).
-    float sin_i = sqrt(max(1.0 - wi.x * wi.x, 0.0));
-    float sin_o = sqrt(max(1.0 - wo.x * wo.x, 0.0));
-    float lobe = sin_i * sin_o - wi.x * wo.x;
-    return kd * (1.0 / BK_PI) + ks * (inv_a * pow(clamp(lobe, 0.0, 1.0), n));
+    // sin(w, t) = sqrt(1 - dot(w, t)^2) from a = wi.x, b = wo.x alone, as in Rust.
+    float a = wi.x;
+    float b = wo.x;
+    float sin_i = sqrt(max((1.0 - a) * (1.0 + a), 0.0));
+    float sin_o = sqrt(max((1.0 - b) * (1.0 + b), 0.0));
+    // 1 - lobe, lobe = sin_i sin_o - a b, without cancellation: 2 (1 - lobe) =
+    // (sin_i - sin_o)^2 + (a + b)^2 and sin_i - sin_o = (b - a)(b + a) / (sin_i + sin_o), so
+    // 1 - lobe = (a + b)^2 / 2 (1 + ((b - a) / (sin_i + sin_o))^2); 0 at the peak b = -a.
+    float q = sin_i + sin_o > 0.0 ? (b - a) / (sin_i + sin_o) : 0.0;
+    float d = 0.5 * (a + b) * (a + b) * (1.0 + q * q);
+    return kd * (1.0 / BK_PI) + ks * (inv_a * bk_pow_1m(d, n));
 }
