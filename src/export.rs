@@ -3,7 +3,7 @@
 //! | brdfkit fit | Mitsuba 3 plugin | exact? |
 //! |---|---|---|
 //! | `lambert` | `diffuse`, `reflectance = kd` | yes |
-//! | `beckmann`, `ggx` with kd = 0 | `roughconductor`, `material = none`, `alpha_u/v = alpha_x/y` (beckmann: m), `specular_reflectance = ks` | D exact; Mitsuba's G is the separable Smith (Walter's rational G1 for Beckmann), brdfkit's default the height-correlated one (fit with `-p g=smith-separable` / `smith-rational` to match exactly) |
+//! | `beckmann`, `ggx` with kd = 0 | `roughconductor`, `material = none`, `alpha_u/v = alpha_x/y` (beckmann: m; variant `anisotropic`: m_x, m_y), `specular_reflectance = ks` | D exact; Mitsuba's G is the separable Smith (Walter's rational G1 for Beckmann), brdfkit's default the height-correlated one (fit with `-p g=smith-separable` / `smith-rational` to match exactly) |
 //! | the same with kd > 0 | `blendbsdf` (weight w = max ks/(max kd + max ks)) of `diffuse` (kd/(1 − w)) and the `roughconductor` (ks/w); refused when max kd + max ks > 1 (Mitsuba's reflectances lie in [0, 1]) | as above |
 //! | `cook-torrance` with `fresnel=conductor` | `roughconductor` with `eta`, `k` | D exact for `d=beckmann|ggx`; G as above (brdfkit's default is V-cavity) |
 //! | `cook-torrance` with `fresnel=dielectric` and kd | `roughplastic` (`int_ior = ior`, `diffuse_reflectance = kd`) | approximate: roughplastic also models the coating's transmission and internal reflection |
@@ -174,9 +174,14 @@ fn plugin(fit: &FitReport) -> Result<Plugin> {
             params: vec![("reflectance", Param::Rgb(rgb(fit, "kd")?))],
             note: String::new(),
         }),
-        ("beckmann", "default") => {
-            let m = num(fit, "m")?;
-            let mut spec = rough_conductor("beckmann", m, m, rgb(fit, "ks")?);
+        ("beckmann", "default" | "anisotropic") => {
+            let (ax, ay) = if fit.variant == "anisotropic" {
+                (num(fit, "m_x")?, num(fit, "m_y")?)
+            } else {
+                let m = num(fit, "m")?;
+                (m, m)
+            };
+            let mut spec = rough_conductor("beckmann", ax, ay, rgb(fit, "ks")?);
             spec.note = g_note(choice(fit, "g", "smith"), "smith-rational");
             with_diffuse(fit, spec, rgb(fit, "kd")?)
         }
@@ -413,6 +418,47 @@ mod tests {
             d.contains("'type': 'roughconductor'") && d.contains("'alpha_u': 0.4"),
             "{d}"
         );
+    }
+
+    #[test]
+    /// Beckmann `anisotropic`: m_x along the tangent is Mitsuba's alpha_u, m_y alpha_v; a fit
+    /// file without m_y is refused naming it.
+    fn beckmann_anisotropic_maps_m_x_m_y_to_alpha_u_v() {
+        let params = |m_y: Option<f64>| {
+            let mut p = vec![
+                ("kd", serde_json::json!([0.0, 0.0, 0.0])),
+                ("ks", serde_json::json!([1.0, 1.0, 1.0])),
+                ("m_x", serde_json::json!(0.5)),
+            ];
+            if let Some(v) = m_y {
+                p.push(("m_y", serde_json::json!(v)));
+            }
+            p
+        };
+        let b = fit(
+            "beckmann",
+            "anisotropic",
+            &params(Some(0.1)),
+            &[("g", "smith-rational")],
+        );
+        let x = mitsuba_xml(&b).unwrap();
+        assert!(
+            x.contains("<bsdf type=\"roughconductor\">")
+                && x.contains("distribution\" value=\"beckmann\"")
+                && x.contains("alpha_u\" value=\"0.5\"")
+                && x.contains("alpha_v\" value=\"0.1\"")
+                && !x.contains("refit"),
+            "{x}"
+        );
+        let d = mitsuba_dict(&b).unwrap();
+        assert!(
+            d.contains("'alpha_u': 0.5") && d.contains("'alpha_v': 0.1"),
+            "{d}"
+        );
+        let e = mitsuba_xml(&fit("beckmann", "anisotropic", &params(None), &[]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("m_y"), "{e}");
     }
 
     #[test]
