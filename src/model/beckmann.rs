@@ -408,15 +408,16 @@ mod tests {
             (0.5, 0.2)
         );
         assert_eq!((mf.alpha_x, mf.alpha_y), (0.3, 0.3));
-        // `m` belongs to the isotropic forms; out-of-range m_y names itself and its range.
+        // `m` sets both slopes (the registry's alias); out-of-range m_y names itself and
+        // its range.
         let err = |p: &[(&str, &str)]| {
             registry::build("beckmann", Some("anisotropic"), &kv(p))
                 .err()
                 .unwrap()
                 .to_string()
         };
-        let e = err(&[("m", "0.3")]);
-        assert!(e.contains("'m'") && e.contains("m_x, m_y"), "{e}");
+        let e = err(&[("m_z", "0.3")]);
+        assert!(e.contains("'m_z'") && e.contains("m_x, m_y"), "{e}");
         let e = err(&[("m_y", "2")]);
         assert!(e.contains("m_y = 2") && e.contains("[0.001, 1]"), "{e}");
     }

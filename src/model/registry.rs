@@ -131,13 +131,9 @@ pub fn build(name: &str, variant: Option<&str>, kv: &[(String, String)]) -> Resu
             }
             continue;
         }
-        let targets: Vec<&str> = if key == "alpha"
-            && specs.iter().any(|s| s.name == "alpha_x")
-            && specs.iter().any(|s| s.name == "alpha_y")
-        {
-            vec!["alpha_x", "alpha_y"]
-        } else {
-            vec![key]
+        let targets: Vec<&str> = match alias_targets(&specs, key) {
+            Some((x, y)) => vec![x, y],
+            None => vec![key],
         };
         for target in targets {
             let (offset, spec) = slot(&specs, target).ok_or_else(|| Error::UnknownParam {
@@ -162,6 +158,19 @@ pub fn build(name: &str, variant: Option<&str>, kv: &[(String, String)]) -> Resu
     Ok(model)
 }
 
+/// Keys that set an anisotropic pair at once: `alpha` (GGX, Ward: `alpha_x`, `alpha_y`) and
+/// `m` (Beckmann `anisotropic`: `m_x`, `m_y`), where the model has both and not the key itself.
+const ALIASES: [(&str, &str, &str); 2] = [("alpha", "alpha_x", "alpha_y"), ("m", "m_x", "m_y")];
+
+/// The pair an alias key sets on a model with these specs, if it is one.
+fn alias_targets(specs: &[ParamSpec], key: &str) -> Option<(&'static str, &'static str)> {
+    let has = |n: &str| specs.iter().any(|s| s.name == n);
+    ALIASES
+        .iter()
+        .find(|(alias, x, y)| *alias == key && !has(alias) && has(x) && has(y))
+        .map(|(_, x, y)| (*x, *y))
+}
+
 /// The offset of a named parameter in the flat vector.
 fn slot<'a>(specs: &'a [ParamSpec], name: &str) -> Option<(usize, &'a ParamSpec)> {
     let mut offset = 0;
@@ -176,8 +185,10 @@ fn slot<'a>(specs: &'a [ParamSpec], name: &str) -> Option<(usize, &'a ParamSpec)
 
 fn known_keys(specs: &[ParamSpec], choices: &[ChoiceSpec]) -> String {
     let mut keys: Vec<&str> = specs.iter().map(|s| s.name).collect();
-    if keys.contains(&"alpha_x") && keys.contains(&"alpha_y") {
-        keys.push("alpha");
+    for (alias, x, y) in ALIASES {
+        if !keys.contains(&alias) && keys.contains(&x) && keys.contains(&y) {
+            keys.push(alias);
+        }
     }
     if keys.contains(&"eta") && keys.contains(&"kappa") {
         keys.push("conductor");
@@ -235,6 +246,51 @@ mod tests {
         let err = build("lambert", None, &kv).err().unwrap().to_string();
         assert!(err.contains("kd = 2") && err.contains("[0, 1]"), "{err}");
         assert!(parse_kv(&["kd".to_string()]).is_err());
+    }
+
+    #[test]
+    /// `m=` sets both slopes of Beckmann `anisotropic` as `alpha=` sets both of GGX; where
+    /// the model has `m` itself (the default variant) it is that parameter, and a model
+    /// without the pair refuses it by name, listing the aliases it does accept.
+    fn alias_keys_set_both_slopes() {
+        let kv = |p: &[(&str, &str)]| -> Vec<(String, String)> {
+            p.iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect()
+        };
+        let m = build("beckmann", Some("anisotropic"), &kv(&[("m", "0.3")])).unwrap();
+        let mf = m.microfacet().unwrap();
+        assert_eq!((mf.alpha_x, mf.alpha_y), (0.3, 0.3));
+        // Later keys win, as for alpha: m then m_y leaves an anisotropic pair.
+        let m = build(
+            "beckmann",
+            Some("anisotropic"),
+            &kv(&[("m", "0.3"), ("m_y", "0.1")]),
+        )
+        .unwrap();
+        let mf = m.microfacet().unwrap();
+        assert_eq!((mf.alpha_x, mf.alpha_y), (0.3, 0.1));
+        let e = build("beckmann", Some("anisotropic"), &kv(&[("m", "2")]))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("m_x = 2") && e.contains("[0.001, 1]"), "{e}");
+        // The default variant's own `m`, untouched by the alias.
+        let m = build("beckmann", None, &kv(&[("m", "0.2")])).unwrap();
+        assert_eq!(m.microfacet().unwrap().alpha_x, 0.2);
+        let g = build("ggx", None, &kv(&[("alpha", "0.4")])).unwrap();
+        let mf = g.microfacet().unwrap();
+        assert_eq!((mf.alpha_x, mf.alpha_y), (0.4, 0.4));
+        let e = build("phong", None, &kv(&[("m", "0.3")]))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("'m'") && !e.contains("alpha"), "{e}");
+        let e = build("beckmann", Some("anisotropic"), &kv(&[("q", "1")]))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("m_x, m_y") && e.contains(", m"), "{e}");
     }
 
     #[test]
