@@ -277,3 +277,36 @@ def test_the_brdf_runner_catches_float32_precision_loss(tmp_path, registry):
     bad.write_text(doctored)
     worst, _ = brdf_file_error(bad, registry, model="phong")
     assert worst > 1e-4, worst
+
+
+def shader_with_uniforms(path):
+    params, shader = parse_brdf(path)
+    decls = [{"float": "uniform float {};", "color": "uniform vec3 {};", "bool": "uniform bool {};"}[k].format(n)
+             for k, n, _ in params]
+    return "\n".join(decls) + "\n" + shader
+
+
+def test_the_float32_helpers_on_llvmpipe():
+    """bk_log1p (brdfs with an exponent) and bk_atan2_positive (gaussian) to 1e-6 relative on
+    llvmpipe. The notes give what they replace on the same context: Kahan's log1p through
+    GLSL's log, and GLSL's atan (not asserted: they are the implementation's to improve)."""
+    x = -np.geomspace(1e-12, 0.999, 20000).astype(np.float32)
+    body = shader_with_uniforms(BRDFS / "phong.brdf") + """
+float kahan(float x) { float u = 1.0 + x; return (u == 1.0) ? x : log(u) * x / (u - 1.0); }
+vec4 compute_one(float v[IN]) { return vec4(bk_log1p(v[0]), kahan(v[0]), 0.0, 0.0); }
+"""
+    out = gl.run_compute(body, x[:, None], 1).astype(np.float64)
+    ref = np.log1p(x.astype(np.float64))
+    ours, kahan = (float(np.max(np.abs(out[:, k] - ref) / np.abs(ref))) for k in (0, 1))
+    record("opengl bk_log1p", "bk_log1p of the brdfs/ shaders on llvmpipe vs numpy log1p, x in [-0.999, -1e-12]",
+           len(x), 1e-6, ours, note=f"Kahan's log(u) x/(u - 1) on the same context: {kahan:.2e}")
+    th = np.geomspace(1e-6, math.pi / 2, 20000)
+    rho, z = np.sin(th).astype(np.float32), np.cos(th).astype(np.float32)
+    body = shader_with_uniforms(BRDFS / "gaussian.brdf") + """
+vec4 compute_one(float v[IN]) { return vec4(bk_atan2_positive(v[0], v[1]), atan(v[0], v[1]), 0.0, 0.0); }
+"""
+    out = gl.run_compute(body, np.stack([rho, z], axis=1), 2).astype(np.float64)
+    ref = np.arctan2(rho.astype(np.float64), z.astype(np.float64))
+    ours, glsl_atan = (float(np.max(np.abs(out[:, k] - ref) / ref)) for k in (0, 1))
+    record("opengl bk_atan2_positive", "bk_atan2_positive of brdfs/gaussian.brdf on llvmpipe vs numpy arctan2, θ in [1e-6, π/2]",
+           len(th), 1e-6, ours, note=f"GLSL atan(y, x) on the same context: {glsl_atan:.2e}")
