@@ -41,27 +41,9 @@ pub struct Texture {
     pub data: Vec<f32>,
 }
 
-/// sRGB transfer function, decode.
-#[inline]
-#[must_use]
-pub fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// sRGB transfer function, encode.
-#[inline]
-#[must_use]
-pub fn linear_to_srgb(c: f64) -> f64 {
-    if c <= 0.003_130_8 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
+// One sRGB transfer function for the whole crate: the scene's texture decoding and 8-bit PNG
+// output use `spectral`'s, which tests/python checks against colour-science.
+pub use crate::spectral::{srgb_decode as srgb_to_linear, srgb_encode as linear_to_srgb};
 
 impl Texture {
     /// An image from linear RGB values.
@@ -232,7 +214,7 @@ fn read_exr(path: &Path) -> std::result::Result<Texture, String> {
 pub fn encode_srgb_png(width: usize, height: usize, rgb: &[f32]) -> Result<Vec<u8>> {
     let raw: Vec<u8> = rgb
         .iter()
-        .map(|&c| (linear_to_srgb(f64::from(c).clamp(0.0, 1.0)) * 255.0).round() as u8)
+        .map(|&c| crate::spectral::srgb_encode_u8(f64::from(c)))
         .collect();
     let mut out = Vec::new();
     {
