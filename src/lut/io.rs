@@ -209,8 +209,18 @@ pub fn read_height_png(path: &Path) -> Result<HeightMap> {
     })
 }
 
-/// [`read_height_png`] on bytes; the error is the message only.
-pub fn decode_height_png(bytes: &[u8]) -> std::result::Result<HeightMap, String> {
+/// A decoded PNG: size, channel count and every sample scaled to `[0, 1]` (8- or 16-bit),
+/// row 0 first; palette images are expanded.
+pub(crate) struct PngSamples {
+    pub width: usize,
+    pub height: usize,
+    pub channels: usize,
+    pub samples: Vec<f64>,
+}
+
+/// Decodes PNG bytes into [`PngSamples`] (shared by height maps here and the scene's
+/// textures); the error is the message only.
+pub(crate) fn decode_png_samples(bytes: &[u8]) -> std::result::Result<PngSamples, String> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder
@@ -231,22 +241,35 @@ pub fn decode_height_png(bytes: &[u8]) -> std::result::Result<HeightMap, String>
         png::ColorType::Rgba => 4,
         png::ColorType::Indexed => return Err("palette PNG was not expanded".to_string()),
     };
-    let sixteen = info.bit_depth == png::BitDepth::Sixteen;
-    let sample = |i: usize| -> f64 {
-        if sixteen {
-            f64::from(u16::from_be_bytes([buf[2 * i], buf[2 * i + 1]])) / 65535.0
-        } else {
-            f64::from(buf[i]) / 255.0
-        }
+    let n = w * h * channels;
+    let samples = if info.bit_depth == png::BitDepth::Sixteen {
+        buf[..2 * n]
+            .chunks_exact(2)
+            .map(|b| f64::from(u16::from_be_bytes([b[0], b[1]])) / 65535.0)
+            .collect()
+    } else {
+        buf[..n].iter().map(|&b| f64::from(b) / 255.0).collect()
     };
-    // Grey images use their one channel; colour images the mean of R, G, B.
-    let used = if channels >= 3 { 3 } else { 1 };
-    let data = (0..w * h)
-        .map(|p| (0..used).map(|c| sample(p * channels + c)).sum::<f64>() / used as f64)
-        .collect();
-    Ok(HeightMap {
+    Ok(PngSamples {
         width: w,
         height: h,
+        channels,
+        samples,
+    })
+}
+
+/// [`read_height_png`] on bytes; the error is the message only.
+pub fn decode_height_png(bytes: &[u8]) -> std::result::Result<HeightMap, String> {
+    let png = decode_png_samples(bytes)?;
+    let (channels, s) = (png.channels, &png.samples);
+    // Grey images use their one channel; colour images the mean of R, G, B.
+    let used = if channels >= 3 { 3 } else { 1 };
+    let data = (0..png.width * png.height)
+        .map(|p| (0..used).map(|c| s[p * channels + c]).sum::<f64>() / used as f64)
+        .collect();
+    Ok(HeightMap {
+        width: png.width,
+        height: png.height,
         data,
     })
 }

@@ -137,45 +137,22 @@ impl Texture {
     }
 }
 
-/// Decodes PNG bytes; the error is the message only.
+/// Decodes PNG bytes (the crate's one PNG reader, `lut::io`); the error is the message only.
 pub fn decode_png(bytes: &[u8], space: ColourSpace) -> std::result::Result<Texture, String> {
-    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    decoder.set_transformations(png::Transformations::EXPAND);
-    let mut reader = decoder
-        .read_info()
-        .map_err(|e| format!("not a PNG image ({e})"))?;
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader
-        .next_frame(&mut buf)
-        .map_err(|e| format!("cannot decode PNG ({e})"))?;
-    let (w, h) = (info.width as usize, info.height as usize);
-    let channels = match info.color_type {
-        png::ColorType::Grayscale => 1,
-        png::ColorType::GrayscaleAlpha => 2,
-        png::ColorType::Rgb => 3,
-        png::ColorType::Rgba => 4,
-        png::ColorType::Indexed => return Err("palette PNG was not expanded".into()),
+    let png = crate::lut::io::decode_png_samples(bytes)?;
+    let (channels, s) = (png.channels, &png.samples);
+    let decode = |c: f64| match space {
+        ColourSpace::Srgb => srgb_to_linear(c),
+        ColourSpace::Linear => c,
     };
-    let sixteen = info.bit_depth == png::BitDepth::Sixteen;
-    let sample = |i: usize| -> f64 {
-        let c = if sixteen {
-            f64::from(u16::from_be_bytes([buf[2 * i], buf[2 * i + 1]])) / 65535.0
-        } else {
-            f64::from(buf[i]) / 255.0
-        };
-        match space {
-            ColourSpace::Srgb => srgb_to_linear(c),
-            ColourSpace::Linear => c,
-        }
-    };
-    let mut data = Vec::with_capacity(3 * w * h);
-    for p in 0..w * h {
+    let mut data = Vec::with_capacity(3 * png.width * png.height);
+    for p in 0..png.width * png.height {
         for c in 0..3 {
             let ch = if channels >= 3 { c } else { 0 };
-            data.push(sample(p * channels + ch) as f32);
+            data.push(decode(s[p * channels + ch]) as f32);
         }
     }
-    Texture::from_rgb(w, h, data).map_err(|e| e.to_string())
+    Texture::from_rgb(png.width, png.height, data).map_err(|e| e.to_string())
 }
 
 fn read_exr(path: &Path) -> std::result::Result<Texture, String> {
