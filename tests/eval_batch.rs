@@ -218,7 +218,7 @@ fn bad_dirs_exit_2_naming_file_line_and_field() {
     );
     assert_usage_error(
         &brdfkit(&["eval", "ggx", "--dirs", "-"], Some("0,0,1\n")),
-        &["<stdin>:1", "expected 6"],
+        &["<stdin>:1", "6 comma-separated numbers"],
     );
     assert_usage_error(
         &brdfkit(&["eval", "ggx", "--dirs", "-"], Some("\n")),

@@ -116,10 +116,15 @@ fn direction(flag: &str, (theta, phi): (f64, f64), deg: bool) -> anyhow::Result<
     Ok(spherical_direction(t, p))
 }
 
-/// Parses a DIRS text (see the module docs); `name` is the file in error messages.
-pub fn parse_dirs(name: &str, text: &str) -> Result<Vec<[DVec3; 2]>, Usage> {
-    const FIELDS: [&str; 6] = ["wi.x", "wi.y", "wi.z", "wo.x", "wo.y", "wo.z"];
-    let mut pairs = Vec::new();
+/// Parses lines of `N` comma-separated finite numbers named `fields` (blank lines and `#`
+/// comments skipped); returns each row with its 1-based line number. `name` is the file in
+/// error messages. Shared by `eval --dirs` and `probe`.
+pub fn parse_rows<const N: usize>(
+    name: &str,
+    text: &str,
+    fields: [&str; N],
+) -> Result<Vec<(usize, [f64; N])>, Usage> {
+    let mut rows = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = raw.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -127,14 +132,15 @@ pub fn parse_dirs(name: &str, text: &str) -> Result<Vec<[DVec3; 2]>, Usage> {
         }
         let at = |msg: String| Usage(format!("{name}:{}: {msg}", i + 1));
         let cols: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cols.len() != 6 {
+        if cols.len() != N {
             return Err(at(format!(
-                "expected 6 comma-separated numbers wi.x,wi.y,wi.z,wo.x,wo.y,wo.z, got {} fields",
+                "expected {} ({N} comma-separated numbers), got {} fields",
+                fields.join(","),
                 cols.len()
             )));
         }
-        let mut v = [0.0; 6];
-        for (k, (c, field)) in cols.iter().zip(FIELDS).enumerate() {
+        let mut v = [0.0; N];
+        for (k, (c, field)) in cols.iter().zip(fields).enumerate() {
             v[k] = c
                 .parse::<f64>()
                 .ok()
@@ -145,13 +151,23 @@ pub fn parse_dirs(name: &str, text: &str) -> Result<Vec<[DVec3; 2]>, Usage> {
                     ))
                 })?;
         }
+        rows.push((i + 1, v));
+    }
+    Ok(rows)
+}
+
+/// Parses a DIRS text (see the module docs); `name` is the file in error messages.
+pub fn parse_dirs(name: &str, text: &str) -> Result<Vec<[DVec3; 2]>, Usage> {
+    const FIELDS: [&str; 6] = ["wi.x", "wi.y", "wi.z", "wo.x", "wo.y", "wo.z"];
+    let mut pairs = Vec::new();
+    for (line, v) in parse_rows(name, text, FIELDS)? {
         let wi = DVec3::new(v[0], v[1], v[2]);
         let wo = DVec3::new(v[3], v[4], v[5]);
         for (w, which) in [(wi, "wi"), (wo, "wo")] {
             let len = w.length();
             if (len - 1.0).abs() > UNIT_TOLERANCE {
-                return Err(at(format!(
-                    "{which} has length {len}, expected a unit vector (within {UNIT_TOLERANCE:e})"
+                return Err(Usage(format!(
+                    "{name}:{line}: {which} has length {len}, expected a unit vector (within {UNIT_TOLERANCE:e})"
                 )));
             }
         }
@@ -395,7 +411,11 @@ mod tests {
             "d.csv:2: field wo.y: expected a finite number, got 'x'"
         );
         let e = parse_dirs("d.csv", "0,0,1,0,0\n").unwrap_err();
-        assert!(e.0.starts_with("d.csv:1: expected 6"), "{}", e.0);
+        assert!(
+            e.0.starts_with("d.csv:1: expected wi.x,wi.y,wi.z,wo.x,wo.y,wo.z (6 comma"),
+            "{}",
+            e.0
+        );
         let e = parse_dirs("d.csv", "0,0,1,0,0,2\n").unwrap_err();
         assert!(e.0.starts_with("d.csv:1: wo has length 2"), "{}", e.0);
         let e = parse_dirs("d.csv", "0,0,1,0,0,inf\n").unwrap_err();

@@ -241,34 +241,10 @@ fn lut(file: &Path, points: &str) -> anyhow::Result<serde_json::Value> {
 
 /// `u,v` per line, finite numbers; blank lines and `#` comments skipped.
 fn parse_points(name: &str, text: &str) -> Result<Vec<[f64; 2]>, Usage> {
-    let mut out = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let line = raw.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let at = |m: String| Usage(format!("{name}:{}: {m}", i + 1));
-        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cols.len() != 2 {
-            return Err(at(format!(
-                "expected u,v (2 numbers), got {} fields",
-                cols.len()
-            )));
-        }
-        let mut p = [0.0; 2];
-        for (k, (c, field)) in cols.iter().zip(["u", "v"]).enumerate() {
-            p[k] = c
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    at(format!(
-                        "field {field}: expected a finite number, got '{c}'"
-                    ))
-                })?;
-        }
-        out.push(p);
-    }
+    let out: Vec<[f64; 2]> = super::eval::parse_rows(name, text, ["u", "v"])?
+        .into_iter()
+        .map(|(_, p)| p)
+        .collect();
     if out.is_empty() {
         return Err(Usage(format!("{name}: no points (expected lines of u,v)")));
     }
