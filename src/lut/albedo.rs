@@ -22,7 +22,7 @@
 //! GLSL: `shaders/albedo.glsl`.
 
 use super::dfg::{check_samples, view_direction};
-use super::{check_size, texel_centre, AxisInfo, Baked, Lut, Manifest, Progress};
+use super::{check_size, texel_centre, Baked, Lut, Manifest, Progress};
 use crate::error::Result;
 use crate::geometry::hammersley;
 use crate::microfacet::{Masking, Microfacet, Ndf};
@@ -145,20 +145,13 @@ pub fn bake_albedo(s: &AlbedoSettings, progress: Progress) -> Result<Baked> {
         "E(mu, r)".to_string(),
         "E_avg(r) = 2 * integral of E mu dmu (same in every column)".to_string(),
     ];
-    manifest.axes = vec![
-        AxisInfo::new("u", "mu = cos theta_o", 0.0, 1.0, s.width),
-        AxisInfo::new(
-            "v",
-            "perceptual roughness r (alpha = r^2)",
-            0.0,
-            1.0,
-            s.height,
-        ),
-    ];
-    manifest.row0 = "the smoothest roughness, r = 0.5/H".to_string();
-    manifest.model = Some(s.ndf.name().to_string());
-    manifest.samples = Some(s.samples);
-    manifest.bake_seconds = seconds;
+    manifest.set_mu_roughness_table(
+        "mu = cos theta_o",
+        (s.width, s.height),
+        s.ndf.name(),
+        s.samples,
+        seconds,
+    );
     Ok(Baked { lut, manifest })
 }
 

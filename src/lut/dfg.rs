@@ -46,7 +46,7 @@
 //! Axes (see [`super`]): `u = N·V` at `(i + 0.5)/W`, `v = r` at `(j + 0.5)/H`, row 0 the
 //! smoothest. GLSL: `shaders/dfg.glsl`.
 
-use super::{check_size, texel_centre, AxisInfo, Baked, Lut, Manifest, Progress};
+use super::{check_size, texel_centre, Baked, Lut, Manifest, Progress};
 use crate::error::{Error, Result};
 use crate::geometry::hammersley;
 use crate::microfacet::{Masking, Microfacet, Ndf};
@@ -400,20 +400,13 @@ pub fn bake_dfg(s: &DfgSettings, progress: Progress) -> Result<Baked> {
     )
     .with_param("multiscatter", s.multiscatter);
     manifest.channels = channels;
-    manifest.axes = vec![
-        AxisInfo::new("u", "N·V (cos theta_o)", 0.0, 1.0, s.width),
-        AxisInfo::new(
-            "v",
-            "perceptual roughness r (alpha = r^2)",
-            0.0,
-            1.0,
-            s.height,
-        ),
-    ];
-    manifest.row0 = "the smoothest roughness, r = 0.5/H".to_string();
-    manifest.model = Some(s.ndf.name().to_string());
-    manifest.samples = Some(s.samples);
-    manifest.bake_seconds = seconds;
+    manifest.set_mu_roughness_table(
+        "N·V (cos theta_o)",
+        (s.width, s.height),
+        s.ndf.name(),
+        s.samples,
+        seconds,
+    );
     Ok(Baked { lut, manifest })
 }
 

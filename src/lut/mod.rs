@@ -259,6 +259,33 @@ impl Manifest {
         self.params.insert(key.to_string(), value.into());
         self
     }
+
+    /// The layout the DFG and albedo tables share: u = `u_label` (a cosine in [0, 1]) over
+    /// `width` texels, v = perceptual roughness r (α = r²) over `height`, row 0 the smoothest;
+    /// `model`, `samples` and `seconds` of the bake.
+    pub fn set_mu_roughness_table(
+        &mut self,
+        u_label: &str,
+        (width, height): (usize, usize),
+        model: &str,
+        samples: u32,
+        seconds: f64,
+    ) {
+        self.axes = vec![
+            AxisInfo::new("u", u_label, 0.0, 1.0, width),
+            AxisInfo::new(
+                "v",
+                "perceptual roughness r (alpha = r^2)",
+                0.0,
+                1.0,
+                height,
+            ),
+        ];
+        self.row0 = "the smoothest roughness, r = 0.5/H".to_string();
+        self.model = Some(model.to_string());
+        self.samples = Some(samples);
+        self.bake_seconds = seconds;
+    }
 }
 
 /// A baked table and the manifest that describes it.
