@@ -302,20 +302,23 @@ fn dict(p: &Plugin, indent: usize, out: &mut String) {
     out.push_str(&format!("{pad}}}"));
 }
 
+/// The one-line header both forms start with: what was fitted and what maps how.
+fn header(fit: &FitReport, p: &Plugin) -> String {
+    let note = if p.note.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", p.note)
+    };
+    format!(
+        "brdfkit fit of {} ({}) as Mitsuba 3 '{}'.{note}",
+        fit.model, fit.variant, p.kind
+    )
+}
+
 /// The fit as a Mitsuba 3 XML `<bsdf>` element, with a comment saying what maps how.
 pub fn mitsuba_xml(fit: &FitReport) -> Result<String> {
     let p = plugin(fit)?;
-    let mut out = format!(
-        "<!-- brdfkit fit of {} ({}) as Mitsuba 3 '{}'.{} -->\n",
-        fit.model,
-        fit.variant,
-        p.kind,
-        if p.note.is_empty() {
-            String::new()
-        } else {
-            format!(" {}", p.note)
-        }
-    );
+    let mut out = format!("<!-- {} -->\n", header(fit, &p));
     xml(&p, None, 0, &mut out);
     Ok(out)
 }
@@ -323,17 +326,7 @@ pub fn mitsuba_xml(fit: &FitReport) -> Result<String> {
 /// The fit as a Python dict for `mitsuba.load_dict`.
 pub fn mitsuba_dict(fit: &FitReport) -> Result<String> {
     let p = plugin(fit)?;
-    let mut out = format!(
-        "# brdfkit fit of {} ({}) as Mitsuba 3 '{}'.{}\n",
-        fit.model,
-        fit.variant,
-        p.kind,
-        if p.note.is_empty() {
-            String::new()
-        } else {
-            format!(" {}", p.note)
-        }
-    );
+    let mut out = format!("# {}\n", header(fit, &p));
     dict(&p, 0, &mut out);
     out.push('\n');
     Ok(out)
