@@ -508,29 +508,62 @@ pub(crate) struct LegendEntry {
     pub hollow: bool,
 }
 
+/// Where each legend entry goes when entries flow left to right in rows across `area`:
+/// per entry the swatch's left end `x`, the row centre `y` and the label's shrink factor
+/// (a label longer than the strip is shrunk to fit rather than spill over); and the height
+/// the rows take. One layout for [`legend`] and [`legend_height`], so they cannot disagree.
+struct LegendLayout {
+    places: Vec<(f64, f64, f64)>,
+    height: i32,
+}
+
+const LEGEND_SWATCH: f64 = 42.0;
+const LEGEND_GAP: f64 = 28.0;
+const LEGEND_MARGIN: f64 = 12.0;
+const LEGEND_LABEL_GAP: f64 = 8.0;
+
+fn legend_layout<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    look: Look,
+) -> Result<LegendLayout, String> {
+    let (w, _) = area.dim_in_pixel();
+    let size = look.label();
+    let font = font(size);
+    let swatch = LEGEND_SWATCH * look.s;
+    let row_h = size * 1.45;
+    let margin = LEGEND_MARGIN * look.s;
+    let label_gap = LEGEND_LABEL_GAP * look.s;
+    let (mut x, mut y) = (margin, row_h / 2.0);
+    let mut places = Vec::with_capacity(entries.len());
+    for e in entries {
+        let (tw, _) = area.estimate_text_size(&e.label, &font).or_draw()?;
+        let room = f64::from(w) - 2.0 * margin - swatch - label_gap;
+        let shrink = (room / f64::from(tw.max(1))).min(1.0);
+        let width = swatch + label_gap + f64::from(tw) * shrink;
+        if x > margin && x + width > f64::from(w) {
+            x = margin;
+            y += row_h;
+        }
+        places.push((x, y, shrink));
+        x += width + LEGEND_GAP * look.s;
+    }
+    Ok(LegendLayout {
+        places,
+        height: (y + row_h / 2.0).ceil() as i32,
+    })
+}
+
 /// Draws legend entries flowing left to right in rows inside `area`; returns the height used.
 pub(crate) fn legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
     look: Look,
 ) -> Result<i32, String> {
-    let (w, _) = area.dim_in_pixel();
+    let layout = legend_layout(area, entries, look)?;
     let size = look.label();
-    let font = font(size);
-    let swatch = 42.0 * look.s;
-    let gap = 28.0 * look.s;
-    let row_h = size * 1.45;
-    let (mut x, mut y) = (12.0 * look.s, row_h / 2.0);
-    for e in entries {
-        let (tw, _) = area.estimate_text_size(&e.label, &font).or_draw()?;
-        // A label longer than the strip is shrunk to fit rather than spill over.
-        let room = f64::from(w) - 24.0 * look.s - swatch - 8.0 * look.s;
-        let shrink = (room / f64::from(tw.max(1))).min(1.0);
-        let width = swatch + 8.0 * look.s + f64::from(tw) * shrink;
-        if x > 12.0 * look.s && x + width > f64::from(w) {
-            x = 12.0 * look.s;
-            y += row_h;
-        }
+    let swatch = LEGEND_SWATCH * look.s;
+    for (e, &(x, y, shrink)) in entries.iter().zip(&layout.places) {
         if e.marker {
             let c = (x + swatch / 2.0, y);
             let style = if e.hollow {
@@ -553,41 +586,22 @@ pub(crate) fn legend<DB: DrawingBackend>(
         text(
             area,
             &e.label,
-            to_px(x + swatch + 8.0 * look.s, y),
+            to_px(x + swatch + LEGEND_LABEL_GAP * look.s, y),
             size * shrink,
             &INK,
             (HPos::Left, VPos::Center),
         )?;
-        x += width + gap;
     }
-    Ok((y + row_h / 2.0).ceil() as i32)
+    Ok(layout.height)
 }
 
-/// The height a legend of these entries would take in a strip `width` pixels wide.
+/// The height a legend of these entries would take in a strip as wide as `area`.
 pub(crate) fn legend_height<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
     look: Look,
 ) -> Result<i32, String> {
-    let (w, _) = area.dim_in_pixel();
-    let size = look.label();
-    let font = font(size);
-    let swatch = 42.0 * look.s;
-    let gap = 28.0 * look.s;
-    let row_h = size * 1.45;
-    let mut x = 12.0 * look.s;
-    let mut rows = 1;
-    for e in entries {
-        let (tw, _) = area.estimate_text_size(&e.label, &font).or_draw()?;
-        let room = f64::from(w) - 24.0 * look.s - swatch - 8.0 * look.s;
-        let width = swatch + 8.0 * look.s + f64::from(tw).min(room);
-        if x > 12.0 * look.s && x + width > f64::from(w) {
-            x = 12.0 * look.s;
-            rows += 1;
-        }
-        x += width + gap;
-    }
-    Ok((f64::from(rows) * row_h).ceil() as i32)
+    Ok(legend_layout(area, entries, look)?.height)
 }
 
 /// Viridis (matplotlib's perceptually uniform map), at nine stops, linearly interpolated.
