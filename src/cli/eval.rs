@@ -15,7 +15,7 @@
 //! with `values: [[r, g, b], ...]` in input order; without, one `r g b` line per pair.
 
 use super::{emit, variant_name, Status, Usage};
-use brdfkit::data::format::{detect, Format};
+use brdfkit::data::format::detect;
 use brdfkit::data::pairs::{self, read_pairs};
 use brdfkit::data::{open_measured, Lookup, MeasuredOptions};
 use brdfkit::geometry::spherical_direction;
@@ -120,30 +120,14 @@ pub fn parse_rows<const N: usize>(
     pairs::parse_rows(Path::new(name), text, fields).map_err(|e| Usage(e.to_string()))
 }
 
-/// A measured source as a [`Brdf`] ([`open_measured`]); the flags that apply to one format
-/// only are refused for the others.
+/// A measured source as a [`Brdf`] ([`open_measured`], which refuses the flags that apply to
+/// another format).
 fn open_data(
     path: &Path,
     material: Option<&str>,
     interpolate: bool,
 ) -> anyhow::Result<Box<dyn Brdf>> {
     let format = detect(path)?;
-    if material.is_some() && format != Format::Nbrdf {
-        return Err(Usage(format!(
-            "{}: --material applies to NBRDF weights files, this is a {} file",
-            path.display(),
-            format.name()
-        ))
-        .into());
-    }
-    if interpolate && format != Format::Merl {
-        return Err(Usage(format!(
-            "{}: --interpolate applies to MERL tables, this is a {} file",
-            path.display(),
-            format.name()
-        ))
-        .into());
-    }
     let opts = MeasuredOptions {
         format: Some(format),
         material: material.map(str::to_string),

@@ -6,8 +6,7 @@
 //! `format`, `samples`, `channels`, `theta_i_deg`, `theta_o_deg`, `delta_phi_deg`,
 //! `value_range`, `invalid`, `below_horizon`, `notes`, and `materials` for NBRDF files).
 
-use anyhow::Context;
-use brdfkit::data::format::{detect, info, Format};
+use brdfkit::data::format::{detect, info, info_json, Format};
 use brdfkit::data::nbrdf::NbrdfFile;
 use brdfkit::data::FileInfo;
 use std::path::PathBuf;
@@ -24,6 +23,9 @@ pub struct InfoArgs {
 
 /// The report `run` prints.
 pub fn report(args: &InfoArgs) -> anyhow::Result<String> {
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&info_json(&args.file)?)?);
+    }
     let fi = info(&args.file)?;
     let materials = if detect(&args.file)? == Format::Nbrdf {
         let f = NbrdfFile::read(&args.file)?;
@@ -31,13 +33,6 @@ pub fn report(args: &InfoArgs) -> anyhow::Result<String> {
     } else {
         None
     };
-    if args.json {
-        let mut v = serde_json::to_value(&fi).context("serialising the file summary")?;
-        if let (Some(m), Some(obj)) = (&materials, v.as_object_mut()) {
-            obj.insert("materials".into(), serde_json::json!(m));
-        }
-        return Ok(serde_json::to_string_pretty(&v)?);
-    }
     Ok(text(&fi, materials.as_deref()))
 }
 

@@ -1,11 +1,10 @@
 //! `brdfkit list [--json]`: every registered model with its variants and their claims, its
 //! numeric parameters (range, default, scale) and its discrete choices.
 
-use super::{emit, variant_name, Status};
-use brdfkit::model::params::{ChoiceSpec, ParamKind, ParamSpec, Scale};
+use super::{emit, Status};
+use brdfkit::model::params::{ParamKind, Scale};
 use brdfkit::registry;
 use clap::Args;
-use serde::Serialize;
 use std::fmt::Write;
 
 #[derive(Debug, Args)]
@@ -15,49 +14,8 @@ pub struct ListArgs {
     pub json: bool,
 }
 
-#[derive(Serialize)]
-struct VariantItem {
-    name: String,
-    claims: Vec<&'static str>,
-    isotropic: bool,
-}
-
-#[derive(Serialize)]
-struct ModelItem {
-    model: &'static str,
-    summary: &'static str,
-    variants: Vec<VariantItem>,
-    params: Vec<ParamSpec>,
-    choices: Vec<ChoiceSpec>,
-}
-
-fn items() -> anyhow::Result<Vec<ModelItem>> {
-    let mut out = Vec::new();
-    for e in registry::ENTRIES {
-        let default = registry::build_default(e.name, None)?;
-        let mut variants = Vec::new();
-        for v in std::iter::once(None).chain(e.variants.iter().map(|v| Some(*v))) {
-            let m = registry::build_default(e.name, v)?;
-            let info = m.info();
-            variants.push(VariantItem {
-                name: variant_name(v).to_string(),
-                claims: info.claims.names(),
-                isotropic: info.isotropic,
-            });
-        }
-        out.push(ModelItem {
-            model: e.name,
-            summary: e.summary,
-            variants,
-            params: default.param_specs(),
-            choices: (e.choices)(),
-        });
-    }
-    Ok(out)
-}
-
 pub fn run(args: &ListArgs) -> anyhow::Result<Status> {
-    let items = items()?;
+    let items = registry::catalog()?;
     if args.json {
         emit(&(serde_json::to_string_pretty(&items)? + "\n"))?;
         return Ok(Status::Success);

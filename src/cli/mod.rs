@@ -182,6 +182,8 @@ const FLAGS: &[(&str, &str, &str)] = &[
     // Positional.
     ("export-brdf", "model", "MODEL"),
     ("convert", "output", "OUT"),
+    // A MERL table's trilinear lookup is a switch.
+    ("eval", "lookup", "--interpolate"),
 ];
 
 /// How the command line names the library parameter `param` in `command`: the [`FLAGS`]

@@ -245,6 +245,25 @@ pub fn info(path: &Path) -> Result<FileInfo> {
     }
 }
 
+/// [`info`] as the JSON object `brdfkit info --json` prints: the [`FileInfo`] fields, and
+/// `materials` (the names) for an NBRDF weights file.
+pub fn info_json(path: &Path) -> Result<serde_json::Value> {
+    let fi = info(path)?;
+    let mut v = serde_json::to_value(&fi)
+        .map_err(|e| Error::encode(path.display().to_string(), "JSON", e))?;
+    if detect(path)? == Format::Nbrdf {
+        let names = NbrdfFile::read(path)?
+            .names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>();
+        if let Some(obj) = v.as_object_mut() {
+            obj.insert("materials".into(), serde_json::json!(names));
+        }
+    }
+    Ok(v)
+}
+
 /// Writes samples in the format of `format` (CSV/JSON in degrees). MERL needs a table: use
 /// [`MerlTable::write`].
 pub fn write_samples(path: &Path, set: &SampleSet, format: Format) -> Result<()> {

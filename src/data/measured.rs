@@ -49,12 +49,34 @@ pub const EVALUATED_FORMATS: &str = "rgl, merl, cornell or nbrdf";
 
 /// Opens a measured file as a [`Brdf`] (see the module docs). An NBRDF file without
 /// `material` is an argument error on `material` that lists the file's materials; a sample
-/// list or an n,k table is a data error naming the file.
+/// list or an n,k table is a data error naming the file. An option that applies to another
+/// format only (`material` to NBRDF files, an interpolated `lookup` to MERL tables) is an
+/// argument error on that option, not silently ignored.
 pub fn open_measured(path: &Path, opts: &MeasuredOptions) -> Result<Box<dyn Brdf>> {
     let format = match opts.format {
         Some(f) => f,
         None => detect(path)?,
     };
+    if opts.material.is_some() && format != Format::Nbrdf {
+        return Err(Error::argument(
+            "material",
+            format!(
+                "{}: applies to NBRDF weights files, this is a {} file",
+                path.display(),
+                format.name()
+            ),
+        ));
+    }
+    if opts.lookup == Lookup::Interpolated && format != Format::Merl {
+        return Err(Error::argument(
+            "lookup",
+            format!(
+                "{}: interpolated lookup applies to MERL tables, this is a {} file",
+                path.display(),
+                format.name()
+            ),
+        ));
+    }
     let brdf: Box<dyn Brdf> = match format {
         Format::Merl => Box::new(MerlBrdf::new(MerlTable::read(path)?, opts.lookup)),
         Format::Rgl => Box::new(RglBsdf::open(path)?),
@@ -193,5 +215,42 @@ mod tests {
         assert_eq!(b.info().name, "nbrdf");
         let v = b.eval(DVec3::Z, DVec3::Z);
         assert!(v.is_finite() && v.min_element() > 0.0, "{v}");
+    }
+
+    #[test]
+    fn an_option_of_another_format_is_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = merl_file(dir.path());
+        let with_material = MeasuredOptions {
+            material: Some("gold".into()),
+            ..MeasuredOptions::default()
+        };
+        let e = open_measured(&p, &with_material).err().unwrap();
+        assert_eq!(e.kind(), ErrorKind::Argument);
+        assert!(
+            e.to_string().starts_with("material: ") && e.to_string().contains("merl"),
+            "{e}"
+        );
+        let csv = dir.path().join("s.csv");
+        std::fs::write(&csv, "# brdfkit samples v1 units=deg\ntheta_i,phi_i,theta_o,phi_o,r,g,b\n10,0,20,180,0.1,0.1,0.1\n").unwrap();
+        let interpolated = MeasuredOptions {
+            format: Some(Format::Merl),
+            lookup: Lookup::Interpolated,
+            ..MeasuredOptions::default()
+        };
+        // The MERL table takes the option...
+        assert!(open_measured(&p, &interpolated).is_ok());
+        // ...another format is refused on it.
+        let e = open_measured(
+            &csv,
+            &MeasuredOptions {
+                format: None,
+                ..interpolated
+            },
+        )
+        .err()
+        .unwrap();
+        assert_eq!(e.kind(), ErrorKind::Argument);
+        assert!(e.to_string().starts_with("lookup: "), "{e}");
     }
 }

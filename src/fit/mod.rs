@@ -271,6 +271,41 @@ impl FitReport {
     pub fn build_model(&self) -> Result<Box<dyn Brdf>> {
         registry::build(&self.model, self.variant_opt(), &self.key_values()?)
     }
+
+    /// A report that describes `model` as it is (name, variant, choices, values) with no fit
+    /// behind it: zero samples and iterations, loss and errors NaN, status `not fitted`. What
+    /// the exporters read from a fit is only the model, so they take a model this way.
+    #[must_use]
+    pub fn describing(model: &dyn Brdf) -> FitReport {
+        let info = model.info();
+        FitReport {
+            model: info.name.to_string(),
+            variant: info.variant.unwrap_or("default").to_string(),
+            choices: model
+                .choices()
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+            params: named_params(model, &model.params()),
+            loss: f64::NAN,
+            loss_all_samples: None,
+            loss_name: String::new(),
+            rmse: f64::NAN,
+            rmse_rgb: [f64::NAN; 3],
+            relative_error_rgb: [f64::NAN; 3],
+            iterations: 0,
+            loss_evaluations: 0,
+            seconds: 0.0,
+            samples: 0,
+            dropped: Dropped::default(),
+            converged: false,
+            status: "not fitted".to_string(),
+            solver: String::new(),
+            starts: 0,
+            uncertainty: None,
+            data: None,
+        }
+    }
 }
 
 /// The message of a registry error, with an out-of-range value in its shortest form

@@ -5,6 +5,7 @@
 use super::params::{parse_rgb, parse_scalar, ChoiceSpec, ParamKind, ParamSpec};
 use super::Brdf;
 use crate::error::{excerpt, Error, Result};
+use serde::Serialize;
 
 /// Builds a model with default numeric parameters from a checked variant and the raw
 /// discrete choices.
@@ -40,6 +41,53 @@ pub static ENTRIES: &[&ModelEntry] = &[
     &super::lafortune::ENTRY,
     &super::ashikhmin_shirley::ENTRY,
 ];
+
+/// One variant of a model as `brdfkit list --json` shows it.
+#[derive(Clone, Debug, Serialize)]
+pub struct VariantItem {
+    /// The variant's name (`default` for the default form).
+    pub name: String,
+    /// What it claims (`reciprocal`, `energy_conserving`).
+    pub claims: Vec<&'static str>,
+    pub isotropic: bool,
+}
+
+/// One registered model as `brdfkit list --json` shows it.
+#[derive(Clone, Debug, Serialize)]
+pub struct CatalogItem {
+    pub model: &'static str,
+    pub summary: &'static str,
+    pub variants: Vec<VariantItem>,
+    /// The numeric parameters of the default variant (range, default, scale).
+    pub params: Vec<ParamSpec>,
+    pub choices: Vec<ChoiceSpec>,
+}
+
+/// Every registered model with its variants, their claims, its parameters and choices:
+/// what `brdfkit list --json` prints and `brdfkit.models()` returns.
+pub fn catalog() -> Result<Vec<CatalogItem>> {
+    let mut out = Vec::new();
+    for e in ENTRIES {
+        let default = build_default(e.name, None)?;
+        let mut variants = Vec::new();
+        for v in std::iter::once(None).chain(e.variants.iter().map(|v| Some(*v))) {
+            let info = build_default(e.name, v)?.info();
+            variants.push(VariantItem {
+                name: v.unwrap_or("default").to_string(),
+                claims: info.claims.names(),
+                isotropic: info.isotropic,
+            });
+        }
+        out.push(CatalogItem {
+            model: e.name,
+            summary: e.summary,
+            variants,
+            params: default.param_specs(),
+            choices: (e.choices)(),
+        });
+    }
+    Ok(out)
+}
 
 /// The entry of a model, or an error listing the known names.
 pub fn entry(name: &str) -> Result<&'static ModelEntry> {
