@@ -1,9 +1,9 @@
 """Shared pieces of the cross-check suite: where the binary and the data are, how to run
 `brdfkit`, random directions, the error metric, and the results file.
 
-The suite never re-implements brdfkit: every brdfkit number comes from the release binary
-(`BRDFKIT_BIN`, default target/release/brdfkit), mostly through `brdfkit eval --dirs` and
-`brdfkit probe`. Each check records (what, points, tolerance, measured max error) into
+The suite never re-implements brdfkit: every brdfkit number comes from the Python module
+(`import brdfkit`, built from python/ into the venv) or the release binary (`BRDFKIT_BIN`,
+default target/release/brdfkit); test_module.py shows the two agree to the bit. Each check records (what, points, tolerance, measured max error) into
 `BRDFKIT_XCHECK_JSON` (default out/cross-checks.json), the source of docs/cross-checks.md.
 
 Measured data (Cornell, RGL-EPFL, spectral n,k tables) are not in the repository:
@@ -150,10 +150,54 @@ def dirs_text(wi, wo):
     return "".join(",".join(repr(float(x)) for x in r) + "\n" for r in rows)
 
 
-def eval_pairs(args, wi, wo):
+def eval_pairs_cli(args, wi, wo):
     """f_r (N x 3) of `brdfkit eval ARGS --dirs - --json` at the pairs (wi, wo: N x 3)."""
     out = brdfkit_json("eval", *args, "--dirs", "-", "--json", input=dirs_text(wi, wo))
     v = np.array(out["values"], dtype=np.float64)
+    assert v.shape == (len(wi), 3), v.shape
+    return v
+
+
+def module_brdf(args):
+    """The Python module's BRDF for `brdfkit eval`-style arguments: `MODEL [--variant V]
+    [-p key=value]...`, `--fit FIT.json` or `--data FILE [--material NAME]`."""
+    import brdfkit as bk
+
+    args = [str(a) for a in args]
+    name, variant, params, fit, data, material = None, None, {}, None, None, None
+    i = 0
+    while i < len(args):
+        a = args[i]
+        if a in ("-p", "--param"):
+            k, v = args[i + 1].split("=", 1)
+            params[k] = v
+            i += 2
+        elif a in ("--variant", "--fit", "--data", "--material"):
+            value = args[i + 1]
+            if a == "--variant":
+                variant = value
+            elif a == "--fit":
+                fit = value
+            elif a == "--data":
+                data = value
+            else:
+                material = value
+            i += 2
+        else:
+            name = a
+            i += 1
+    if data is not None:
+        return bk.load(data, material=material)
+    if fit is not None:
+        m = bk.Model.from_fit(fit)
+        return m.with_params(**params) if params else m
+    return bk.Model(name, variant=variant, **params)
+
+
+def eval_pairs(args, wi, wo):
+    """f_r (N x 3) at the pairs (wi, wo: N x 3) through the Python module (`Brdf.eval`), for
+    `brdfkit eval`-style arguments; test_module.py shows it equals `eval_pairs_cli` to the bit."""
+    v = module_brdf(args).eval(wi, wo)
     assert v.shape == (len(wi), 3), v.shape
     return v
 

@@ -13,8 +13,15 @@ nbclient = pytest.importorskip("nbclient")
 NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
 
 
-def test_there_are_four_notebooks():
-    assert len(NOTEBOOKS) >= 4, NOTEBOOKS
+def test_there_are_five_notebooks():
+    assert len(NOTEBOOKS) >= 5, NOTEBOOKS
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_uses_the_module_not_the_binary(path):
+    nb = nbformat.read(path, as_version=4)
+    code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
+    assert "import brdfkit" in code and "subprocess" not in code, path.name
 
 
 def stripped_problems(nb):
@@ -49,6 +56,7 @@ def needs_data(nb):
 def test_needs_data_tells_the_data_notebooks_apart():
     by_name = {p.stem: needs_data(nbformat.read(p, as_version=4)) for p in NOTEBOOKS}
     assert by_name["01-fit-measured-material"] and by_name["03-colour-pipeline"], by_name
+    assert by_name["05-best-fit-in-mitsuba"], by_name
     assert not by_name["02-mitsuba-comparison"] and not by_name["04-lut-in-a-shader"], by_name
 
 
@@ -57,7 +65,7 @@ def test_notebook_executes(path, monkeypatch):
     monkeypatch.setenv("BRDFKIT_BIN", str(BIN))
     nb = nbformat.read(path, as_version=4)
     if needs_data(nb):
-        monkeypatch.setenv("BRDFKIT_SHARED_DATA", str(shared_data("cornell", "spectral")))
+        monkeypatch.setenv("BRDFKIT_SHARED_DATA", str(shared_data("cornell", "spectral", "rgl")))
     client = nbclient.NotebookClient(nb, timeout=120, kernel_name="python3",
                                      resources={"metadata": {"path": str(path.parent)}})
     client.execute()  # raises CellExecutionError on the first failing cell
