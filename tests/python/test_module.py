@@ -279,3 +279,20 @@ def test_colour_matches_the_library_conversion():
     np.testing.assert_allclose(brdfkit.colour.srgb_decode(brdfkit.colour.srgb_encode(x)), x, atol=1e-12)
     gold = brdfkit.colour.conductor("gold")
     assert gold["f0"][0] > gold["f0"][2] and len(gold["eta"]) == 3
+
+
+def test_readme_example_runs():
+    """The README's Python example, run as written: it prints f_r and recovers α = 0.3."""
+    import re
+    import subprocess
+    import sys
+    from conftest import REPO
+
+    text = (REPO / "README.md").read_text()
+    block = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    assert len(block.strip().splitlines()) == 5, block
+    r = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.strip().splitlines()
+    assert "1.1616" in lines[0], lines
+    assert abs(float(lines[-1]) - 0.3) < 1e-3, lines
