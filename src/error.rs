@@ -125,6 +125,46 @@ pub enum Error {
     /// An optimizer failed or found nothing usable; `what` names the fit (the model).
     #[error("{what}: {message}")]
     Solver { what: String, message: String },
+
+    /// An operation would lose data (a conversion that leaves samples behind) and was not
+    /// told it may; `message` says how much and why, `remedies` the options that allow it.
+    #[error("{what}: {message}; to go ahead: {}", Remedy::list(remedies, |r| r.library_name()))]
+    Lossy {
+        what: String,
+        message: String,
+        remedies: Vec<Remedy>,
+    },
+}
+
+/// A library option that lets a refused operation go ahead, as [`Error::Lossy`] lists it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Remedy {
+    /// The library's option name (`gamut`, `allow_drop`; the CLI shows its flag).
+    pub param: String,
+    /// The value to set, for an option that is not a switch (`clamp`).
+    pub value: Option<String>,
+    /// What it does (`sets negative channels to 0`).
+    pub effect: String,
+}
+
+impl Remedy {
+    /// `gamut = clamp` or `allow_drop`.
+    #[must_use]
+    pub fn library_name(&self) -> String {
+        match &self.value {
+            Some(v) => format!("{} = {v}", self.param),
+            None => self.param.clone(),
+        }
+    }
+
+    /// The remedies as `name (effect) or name (effect)`, each named by `name`.
+    pub fn list(remedies: &[Remedy], name: impl Fn(&Remedy) -> String) -> String {
+        remedies
+            .iter()
+            .map(|r| format!("{} ({})", name(r), r.effect))
+            .collect::<Vec<_>>()
+            .join(" or ")
+    }
 }
 
 /// The library's result type.
@@ -210,7 +250,9 @@ impl Error {
             | Error::InvalidParam { .. }
             | Error::ParamCount { .. }
             | Error::InvalidArgument { .. } => ErrorKind::Argument,
-            Error::InvalidData { .. } | Error::Format { .. } => ErrorKind::Data,
+            Error::InvalidData { .. } | Error::Format { .. } | Error::Lossy { .. } => {
+                ErrorKind::Data
+            }
             Error::Limit { .. } => ErrorKind::Limit,
             Error::Io { .. } => ErrorKind::Io,
             Error::Encode { .. } => ErrorKind::Encode,

@@ -13,6 +13,7 @@ mod info;
 #[path = "../src/cli/synth.rs"]
 mod synth_cli;
 
+use brdfkit::data::convert::{convert as convert_file, ConvertOptions};
 use brdfkit::data::format::{self, detect, read_samples, Format, ReadOptions};
 use brdfkit::data::merl::{
     self, bin_centre_directions, bin_of_directions, split_index, MerlBrdf, MerlLookup, MerlTable,
@@ -475,7 +476,7 @@ fn sample_file_bad_input() {
         ("empty.csv", String::new(), "line 1: empty file"),
         ("nosamples.csv", head.to_string(), "no samples"),
         ("nan.csv", format!("{head}10,0,10,180,0.1,0.1,0.1\n10,0,10,180,0.1,NaN,0.1\n"), "line 4: g = NaN"),
-        ("neg.csv", format!("{head}10,0,10,180,-1,0.1,0.1\n"), "line 3: r = -1"),
+        ("neg.csv", format!("{head}10,0,10,180,-1e101,0.1,0.1\n"), "line 3: r = -1e101"),
         ("field.json", r#"{"format": "brdfkit-samples", "version": 1, "units": "deg", "extra": 1, "samples": []}"#.into(), "unknown field `extra`"),
         ("inf.json", r#"{"format": "brdfkit-samples", "version": 1, "units": "rad", "samples": [{"theta_i": 0.1, "phi_i": 0, "theta_o": 0.2, "phi_o": 1e999, "value": [1, 1, 1]}]}"#.into(), "line 1"),
     ];
@@ -606,6 +607,9 @@ fn convert_nbrdf_material_to_merl_and_samples() {
         illuminant: "D65".into(),
         max_samples: brdfkit::data::DEFAULT_MAX_SAMPLES,
         units: "deg".into(),
+        gamut: "keep".into(),
+        allow_drop: false,
+        json: false,
     })
     .unwrap();
     let table = MerlTable::read(&out).unwrap();
@@ -626,6 +630,9 @@ fn convert_nbrdf_material_to_merl_and_samples() {
         illuminant: "D65".into(),
         max_samples: brdfkit::data::DEFAULT_MAX_SAMPLES,
         units: "rad".into(),
+        gamut: "keep".into(),
+        allow_drop: false,
+        json: false,
     })
     .unwrap();
     assert_eq!(format::info(&json).unwrap().samples, 1_096_216);
@@ -638,6 +645,9 @@ fn convert_nbrdf_material_to_merl_and_samples() {
         illuminant: "D65".into(),
         max_samples: brdfkit::data::DEFAULT_MAX_SAMPLES,
         units: "deg".into(),
+        gamut: "keep".into(),
+        allow_drop: false,
+        json: false,
     })
     .unwrap();
     // Values pass through f_r = raw·scale and back: equal to an ulp or two.
@@ -664,6 +674,9 @@ fn convert_nbrdf_material_to_merl_and_samples() {
         illuminant: "D65".into(),
         max_samples: brdfkit::data::DEFAULT_MAX_SAMPLES,
         units: "deg".into(),
+        gamut: "keep".into(),
+        allow_drop: false,
+        json: false,
     })
     .unwrap_err()
     .to_string();
@@ -689,6 +702,9 @@ fn failed_conversion_leaves_no_partial_file() {
         illuminant: "D65".into(),
         max_samples: brdfkit::data::DEFAULT_MAX_SAMPLES,
         units: "deg".into(),
+        gamut: "keep".into(),
+        allow_drop: false,
+        json: false,
     })
     .unwrap_err()
     .to_string();
@@ -928,4 +944,112 @@ fn read_samples_counts_against_max_samples() {
     .unwrap();
     assert!(read_samples(&csv, &with(49)).is_err());
     assert_eq!(read_samples(&csv, &with(50)).unwrap().len(), 50);
+}
+
+// ---------------------------------------------------------------- lossless conversion
+
+/// Cornell → CSV and JSON keeps every sample, out-of-gamut (negative) channels as computed:
+/// what is read back is what the Cornell reader gives, value for value.
+#[test]
+fn cornell_to_samples_keeps_negative_channels() {
+    let Some(data) = common::shared_data(&["cornell/cayman.brdf"]) else {
+        return;
+    };
+    let src = data.join("cornell/cayman.brdf");
+    let original = read_samples(&src, &ReadOptions::default()).unwrap();
+    let negative = original
+        .values
+        .iter()
+        .filter(|v| v.min_element() < 0.0)
+        .count();
+    assert_eq!((original.len(), negative), (1439, 1409));
+    let dir = tempfile::tempdir().unwrap();
+    for (name, to) in [("c.csv", Format::Csv), ("c.json", Format::Json)] {
+        let out = dir.path().join(name);
+        let mut opts = ConvertOptions::new(to);
+        opts.units = Units::Radians;
+        let report = convert_file(&src, &out, &opts).unwrap();
+        assert_eq!(
+            (report.samples_written, report.negative_kept, report.clamped),
+            (1439, 1409, 0),
+            "{name}"
+        );
+        assert!(report.dropped.is_empty(), "{name}: {report:?}");
+        let back = read_samples(&out, &ReadOptions::default()).unwrap();
+        assert_eq!(back.values, original.values, "{name}: values as computed");
+        for (a, b) in back.pairs.iter().zip(&original.pairs) {
+            assert!((a[0] - b[0]).length() < 1e-12 && (a[1] - b[1]).length() < 1e-12);
+        }
+    }
+    // --gamut clamp on a CSV target: the same samples, no channel below 0, and the count.
+    let clamped = dir.path().join("clamped.csv");
+    let r = common::brdfkit(&[
+        "convert",
+        src.to_str().unwrap(),
+        clamped.to_str().unwrap(),
+        "--gamut",
+        "clamp",
+        "--json",
+    ]);
+    let v = r.ok_json();
+    assert_eq!(
+        (v["clamped"].as_u64(), v["samples_written"].as_u64()),
+        (Some(1409), Some(1439))
+    );
+    let back = read_samples(&clamped, &ReadOptions::default()).unwrap();
+    assert!(back.values.iter().all(|v| v.min_element() >= 0.0));
+}
+
+/// Cornell → MERL: 1409 of cayman's 1439 samples have a negative channel, which a MERL table
+/// cannot hold. Refused (exit 2, the counts, the reason and both ways forward, no file) by
+/// default; `--gamut clamp` bins every sample; `--allow-drop` writes the 30 others and says so.
+#[test]
+fn cornell_to_merl_refuses_to_drop_silently() {
+    let Some(data) = common::shared_data(&["cornell/cayman.brdf"]) else {
+        return;
+    };
+    let src = data.join("cornell/cayman.brdf");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c.binary");
+    let run = |extra: &[&str]| {
+        let mut a = vec!["convert", src.to_str().unwrap(), out.to_str().unwrap()];
+        a.extend(extra);
+        common::brdfkit(&a)
+    };
+    common::assert_usage_error(
+        &run(&[]),
+        &[
+            "cayman.brdf",
+            "would leave 1409 of 1439 samples behind",
+            "negative channel",
+            "--gamut clamp",
+            "--allow-drop",
+        ],
+    );
+    assert!(!out.exists(), "a refused conversion writes nothing");
+
+    let r = run(&["--gamut", "clamp"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("1409 with negative channels clamped to 0"),
+        "{}",
+        r.stderr
+    );
+    let table = MerlTable::read(&out).unwrap();
+    // 1439 samples, 17 of them sharing a bin with another: 1430 bins.
+    assert_eq!(N - table.invalid_count(), 1430);
+    assert!(r.stderr.contains("17 averaged"), "{}", r.stderr);
+
+    let r = run(&["--allow-drop", "--json"]);
+    let v = r.ok_json();
+    assert_eq!(v["dropped"][0]["reason"], "negative-channel");
+    assert_eq!(v["dropped"][0]["count"], 1409);
+    assert!(r.stderr.contains("1409 left behind"), "{}", r.stderr);
+    assert_eq!(N - MerlTable::read(&out).unwrap().invalid_count(), 30);
+
+    common::assert_usage_error(
+        &run(&["--gamut", "clip"]),
+        &["--gamut", "'clip'", "keep", "clamp"],
+    );
 }

@@ -6,16 +6,17 @@
 //! * to MERL `.binary`: from a MERL file (rewritten), from an NBRDF material (the network at
 //!   every bin centre), or from samples (binned: each bin holds the mean of its samples,
 //!   bins without samples are marked −1);
-//! * to CSV / JSON samples: from anything [`read_samples`] reads (MERL: valid bin centres;
-//!   NBRDF: the material at the MERL bin centres).
+//! * to CSV / JSON samples: from anything `read_samples` reads (MERL: valid bin centres;
+//!   NBRDF: the material at the MERL bin centres), negative values kept as computed.
 //!
-//! Every write is atomic: a failed conversion leaves no partial file.
+//! The work is [`brdfkit::data::convert::convert`]: `--gamut clamp` sets negative channels to
+//! 0, and a conversion that would leave samples behind (negative channels or below-horizon
+//! samples a MERL table cannot hold) is refused, saying how many and why, unless
+//! `--allow-drop`. Every write is atomic: a failed or refused conversion leaves no file.
 
-use anyhow::Context;
-use brdfkit::data::format::{detect, read_samples, write_samples, Format, ReadOptions};
-use brdfkit::data::merl::MerlTable;
-use brdfkit::data::nbrdf::NbrdfFile;
-use brdfkit::data::samples_file::{write_csv, write_json, Units};
+use brdfkit::data::convert::{convert, ConvertOptions, Gamut};
+use brdfkit::data::format::{detect, Format, ReadOptions};
+use brdfkit::data::samples_file::Units;
 use std::path::PathBuf;
 
 /// Arguments of `brdfkit convert`.
@@ -42,61 +43,41 @@ pub struct ConvertArgs {
     /// (pbrt-v2's choice).
     #[arg(long, default_value = "D65")]
     pub illuminant: String,
+    /// Negative (out-of-gamut) channels: keep (as computed; a MERL table cannot hold them,
+    /// so those samples would be left behind) or clamp (set to 0).
+    #[arg(long, default_value = "keep", value_name = "keep|clamp")]
+    pub gamut: String,
+    /// Write even when samples are left behind (the message still counts them).
+    #[arg(long)]
+    pub allow_drop: bool,
+    /// Print the conversion report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
-/// Runs `brdfkit convert`.
+/// Runs `brdfkit convert`: the library's [`convert`], then its report on one line.
 pub fn run(args: &ConvertArgs) -> anyhow::Result<()> {
-    brdfkit::data::atomic::refuse_same_file(&args.input, &args.output)?;
     let to = match &args.to {
         Some(name) => Format::parse(name)?,
         None => Format::from_extension(&args.output)?,
     };
     let from = detect(&args.input)?;
-    let units = if args.units == "rad" {
-        Units::Radians
-    } else {
-        Units::Degrees
+    let opts = ConvertOptions {
+        to,
+        read: options(args, from)?,
+        units: if args.units == "rad" {
+            Units::Radians
+        } else {
+            Units::Degrees
+        },
+        gamut: Gamut::parse(&args.gamut)?,
+        allow_drop: args.allow_drop,
     };
-    match to {
-        Format::Merl => {
-            let table = match from {
-                Format::Merl => MerlTable::read(&args.input)?,
-                Format::Nbrdf => {
-                    let file = NbrdfFile::read(&args.input)?;
-                    file.require(args.material.as_deref())
-                        .map_err(material_flag)?
-                        .to_merl_table()
-                }
-                _ => {
-                    let set =
-                        read_samples(&args.input, &options(args, from)?).map_err(material_flag)?;
-                    MerlTable::from_samples(&set)
-                }
-            };
-            table.write(&args.output)?;
-            eprintln!(
-                "wrote {} (MERL table, {} invalid bins)",
-                args.output.display(),
-                table.invalid_count()
-            );
-        }
-        Format::Csv | Format::Json => {
-            let set = read_samples(&args.input, &options(args, from)?)
-                .map_err(material_flag)
-                .with_context(|| format!("reading {}", args.input.display()))?;
-            if to == Format::Csv {
-                write_csv(&args.output, &set, units)?;
-            } else {
-                write_json(&args.output, &set, units)?;
-            }
-            eprintln!("wrote {} ({} samples)", args.output.display(), set.len());
-        }
-        other => {
-            // Let the library say why (one message for every unsupported target).
-            let set = brdfkit::data::SampleSet::default();
-            write_samples(&args.output, &set, other)?;
-        }
+    let report = convert(&args.input, &args.output, &opts).map_err(material_flag)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
     }
+    eprintln!("wrote {} ({})", args.output.display(), report.summary());
     Ok(())
 }
 

@@ -222,6 +222,19 @@ fn shown(e: &brdfkit::Error, command: &str) -> String {
             .map_or(text.clone(), |rest| {
                 format!("{}: {rest}", flag_for(command, param))
             }),
+        brdfkit::Error::Lossy {
+            what,
+            message,
+            remedies,
+        } => format!(
+            "{what}: {message}; to go ahead: {}",
+            brdfkit::error::Remedy::list(remedies, |r| {
+                let flag = flag_for(command, &r.param);
+                r.value
+                    .as_ref()
+                    .map_or(flag.clone(), |v| format!("{flag} {v}"))
+            })
+        ),
         brdfkit::Error::Limit { param, .. } if is_flag_like(param) => text
             .strip_suffix(&format!("(raise it with {param})"))
             .map_or(text.clone(), |head| {

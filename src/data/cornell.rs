@@ -310,6 +310,7 @@ pub fn from_text_limited(
         format: "cornell".into(),
         colour: Some(colour_note(&parsed.wavelengths_nm, illuminant)),
         notes: Vec::new(),
+        isotropic: true,
     });
     set.pairs.reserve(parsed.angles.len());
     set.values.reserve(parsed.angles.len());

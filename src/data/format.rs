@@ -194,6 +194,7 @@ pub fn read_samples(path: &Path, opts: &ReadOptions) -> Result<SampleSet> {
                 file: Some(path.to_path_buf()),
                 format: "merl".into(),
                 colour: None,
+                isotropic: true,
                 notes: vec!["MERL bin centres (valid bins above the horizon)".into()],
             }))
         }

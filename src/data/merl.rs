@@ -539,7 +539,11 @@ impl MerlTable {
     /// The valid bins above the horizon as samples at their bin centres.
     #[must_use]
     pub fn to_samples(&self, provenance: Provenance) -> SampleSet {
-        let mut set = SampleSet::new(provenance);
+        // A MERL table has no φh axis: whatever it holds is isotropic.
+        let mut set = SampleSet::new(Provenance {
+            isotropic: true,
+            ..provenance
+        });
         for i in 0..N {
             let Some(v) = self.bin_value(i) else { continue };
             let (a, b, c) = split_index(i);

@@ -2,6 +2,7 @@
 //! plots, checks) reads, and one module per file format.
 
 pub mod atomic;
+pub mod convert;
 pub mod cornell;
 pub mod format;
 pub mod measured;
@@ -41,6 +42,31 @@ pub const DEFAULT_MAX_SAMPLES: u64 = 10_000_000;
 #[must_use]
 pub fn is_usable(v: Rgb) -> bool {
     v.is_finite() && v.min_element() >= 0.0 && v.max_element() <= MAX_SAMPLE_VALUE
+}
+
+/// True when every channel is a value the sample files can hold: finite and at most
+/// [`MAX_SAMPLE_VALUE`] in magnitude. Negative channels are allowed: a spectral → linear-sRGB
+/// conversion of an out-of-gamut colour gives them, and they are kept as computed
+/// (docs/data-formats.md §7).
+#[inline]
+#[must_use]
+pub fn is_storable(v: Rgb) -> bool {
+    v.is_finite() && v.abs().max_element() <= MAX_SAMPLE_VALUE
+}
+
+/// The message of a sample-file value that [`is_storable`] refuses (not finite, or above
+/// [`MAX_SAMPLE_VALUE`] in magnitude), or `None` when it can be stored.
+#[must_use]
+pub fn storable_problem(v: f64) -> Option<String> {
+    if !v.is_finite() {
+        Some(format!("{v}: values must be finite (f_r in 1/sr)"))
+    } else if v.abs() > MAX_SAMPLE_VALUE {
+        Some(format!(
+            "{v:e} is above {MAX_SAMPLE_VALUE:e} 1/sr in magnitude, the largest f_r brdfkit accepts (no physical surface comes near it; its square would overflow a fit)"
+        ))
+    } else {
+        None
+    }
 }
 
 /// The message of a value that is not a usable `f_r` (not finite, negative, or above
@@ -191,6 +217,12 @@ pub struct Provenance {
     pub colour: Option<String>,
     /// Anything else a user should know (material name, generator and parameters, ...).
     pub notes: Vec<String>,
+    /// True when the format itself says the measurement is of an isotropic surface: MERL
+    /// tables (and NBRDF fits of them, indexed by θh, θd, φd only), Cornell files (their
+    /// materials are isotropic, measured at φi = 0) and RGL files with one φi node. False
+    /// means unknown (CSV/JSON samples, synthetic data). The fitter then uses a model's
+    /// isotropic variant ([`crate::fit::build_for_data`]).
+    pub isotropic: bool,
 }
 
 /// Per-sample spectral values (e.g. Cornell's 31 bands), parallel to [`SampleSet::values`].
@@ -303,7 +335,8 @@ pub struct FileInfo {
     pub delta_phi_deg: Option<[f64; 2]>,
     /// Per-channel `[min, max]` of the valid values (f_r in 1/sr).
     pub value_range: Option<[[f64; 2]; 3]>,
-    /// Samples whose value is NaN, infinite, negative or above [`MAX_SAMPLE_VALUE`].
+    /// Samples whose value is NaN, infinite or above [`MAX_SAMPLE_VALUE`] in magnitude (a
+    /// finite negative channel is a value, counted in a note; MERL: bins marked unmeasured).
     pub invalid: usize,
     /// Samples with `wi.z <= 0` or `wo.z <= 0` (or table bins that mark them).
     pub below_horizon: usize,
@@ -312,7 +345,8 @@ pub struct FileInfo {
 }
 
 impl FileInfo {
-    /// Summarizes a sample set: coverage, value range, invalid and below-horizon counts.
+    /// Summarizes a sample set: coverage, value range (negative channels included), invalid
+    /// and below-horizon counts, and a note counting the samples with a negative channel.
     #[must_use]
     pub fn from_samples(file: PathBuf, set: &SampleSet) -> Self {
         let deg = f64::to_degrees;
@@ -320,7 +354,7 @@ impl FileInfo {
         let mut th_o = th_i;
         let mut dphi = th_i;
         let mut range = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
-        let (mut invalid, mut below) = (0, 0);
+        let (mut invalid, mut below, mut negative) = (0, 0, 0);
         let widen = |r: &mut [f64; 2], v: f64| {
             r[0] = r[0].min(v);
             r[1] = r[1].max(v);
@@ -329,9 +363,12 @@ impl FileInfo {
             if wi.z <= 0.0 || wo.z <= 0.0 {
                 below += 1;
             }
-            if !is_usable(*v) {
+            if !is_storable(*v) {
                 invalid += 1;
                 continue;
+            }
+            if v.min_element() < 0.0 {
+                negative += 1;
             }
             let (ti, pi) = crate::geometry::spherical_angles(*wi);
             let (to, po) = crate::geometry::spherical_angles(*wo);
@@ -350,6 +387,10 @@ impl FileInfo {
             }
         }
         let any = th_i[0].is_finite();
+        let mut notes = set.provenance.notes.clone();
+        if negative > 0 && !notes.iter().any(|n| n.contains("negative")) {
+            notes.push(format!("{negative} samples have a negative channel"));
+        }
         FileInfo {
             file,
             format: set.provenance.format.clone(),
@@ -361,7 +402,7 @@ impl FileInfo {
             value_range: any.then_some(range),
             invalid,
             below_horizon: below,
-            notes: set.provenance.notes.clone(),
+            notes,
         }
     }
 }

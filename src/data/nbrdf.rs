@@ -536,6 +536,7 @@ impl NbrdfFile {
             file: Some(self.path.clone()),
             format: "nbrdf".into(),
             colour: None,
+            isotropic: true,
             notes: vec![format!(
                 "material {name}, evaluated at the MERL bin centres"
             )],

@@ -1264,6 +1264,7 @@ impl RglBsdf {
         let mut set = SampleSet::new(Provenance {
             file: Some(t.path.clone()),
             format: "rgl".into(),
+            isotropic: t.isotropic,
             colour: Some(
                 "RGB tables as stored in the RGL-EPFL file; negative (out-of-gamut) values clamped to 0"
                     .into(),

@@ -36,8 +36,11 @@
 //! # Checks (both formats)
 //!
 //! θ must lie in `[0°, 180°]` (θ > 90° is accepted and counted as below the horizon), φ must
-//! be finite; values must be finite, `≥ 0` and at most [`MAX_SAMPLE_VALUE`] (10¹⁰⁰ 1/sr);
-//! weights finite and `≥ 0`. A file with no samples is rejected, and so is one with more
+//! be finite; values must be finite and at most [`MAX_SAMPLE_VALUE`] (10¹⁰⁰ 1/sr) in
+//! magnitude; weights finite and `≥ 0`. A negative value is kept as written: an out-of-gamut
+//! colour converted to linear sRGB (Cornell's blue paints) has slightly negative channels,
+//! and the files hold them so that a conversion loses nothing (the fitter fits them as they
+//! are; a MERL table cannot hold them, see [`super::convert`]). A file with no samples is rejected, and so is one with more
 //! than `max_samples` ([`DEFAULT_MAX_SAMPLES`] unless raised): CSV rows are counted as they
 //! are read, JSON samples once parsed (their number is bounded by the file's length). Errors
 //! name the file and the line (CSV) or the line/column or the JSON path such as
@@ -45,7 +48,9 @@
 
 use super::atomic::write_atomic;
 use super::echo;
-use super::{value_problem, Provenance, SampleSet, DEFAULT_MAX_SAMPLES, MAX_SAMPLE_VALUE};
+use super::{
+    is_storable, storable_problem, Provenance, SampleSet, DEFAULT_MAX_SAMPLES, MAX_SAMPLE_VALUE,
+};
 use crate::error::{Error, Result};
 use crate::geometry::{spherical_angles, spherical_direction};
 use crate::Rgb;
@@ -129,7 +134,7 @@ fn check_sample(
         }
     }
     for (c, v) in value.iter().enumerate() {
-        if let Some(problem) = value_problem(*v) {
+        if let Some(problem) = storable_problem(*v) {
             return Err(format!("{} = {problem}", field(["r", "g", "b"][c])));
         }
     }
@@ -416,6 +421,7 @@ pub fn parse_json_limited(path: &Path, text: &str, max_samples: u64) -> Result<S
         format: "json".into(),
         colour: None,
         notes: file.notes,
+        isotropic: false,
     });
     if weighted {
         set.weights = Some(Vec::with_capacity(file.samples.len()));
@@ -477,18 +483,21 @@ pub fn write_json(path: &Path, set: &SampleSet, units: Units) -> Result<()> {
     })
 }
 
-/// Refuses to write what the readers would refuse to read.
+/// Refuses to write what the readers would refuse to read (a value that is not finite or is
+/// above [`MAX_SAMPLE_VALUE`] in magnitude; negative values are written as they are).
+/// [`super::convert::convert`] says which samples those are and can leave them out.
 fn check_writable(path: &Path, set: &SampleSet) -> Result<()> {
-    let bad = set.validate()?;
+    set.validate()?;
     let what = || format!("samples for {}", path.display());
     if set.is_empty() {
         return Err(Error::data(what(), "no samples to write"));
     }
+    let bad = set.values.iter().filter(|v| !is_storable(**v)).count();
     if bad > 0 {
         return Err(Error::data(
             what(),
             format!(
-                "{bad} samples have NaN, infinite, negative or too large (> {MAX_SAMPLE_VALUE:e} 1/sr) values; drop them first"
+                "{bad} samples have NaN, infinite or too large (magnitude > {MAX_SAMPLE_VALUE:e} 1/sr) values; the sample files cannot hold them"
             ),
         ));
     }
@@ -501,6 +510,35 @@ mod tests {
 
     fn p() -> &'static Path {
         Path::new("s.csv")
+    }
+
+    /// An out-of-gamut value (a negative channel) is written and read back as it is, in both
+    /// formats; a value the readers refuse is refused by the writers too.
+    #[test]
+    fn negative_channels_round_trip_exactly() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut set = SampleSet::new(Provenance::default());
+        let wi = spherical_direction(0.5, 0.0);
+        let wo = spherical_direction(0.6, 3.0);
+        set.push(wi, wo, Rgb::new(-4.092310e-2, -6.550542e-6, 641.2));
+        for (name, write, read) in [
+            (
+                "s.csv",
+                write_csv as fn(&Path, &SampleSet, Units) -> Result<()>,
+                read_csv as fn(&Path) -> Result<SampleSet>,
+            ),
+            ("s.json", write_json, read_json),
+        ] {
+            let path = dir.path().join(name);
+            write(&path, &set, Units::Radians).unwrap();
+            let back = read(&path).unwrap();
+            assert_eq!(back.values, set.values, "{name}");
+        }
+        let mut bad = set.clone();
+        bad.values[0].y = f64::NAN;
+        let e = write_csv(&dir.path().join("bad.csv"), &bad, Units::Degrees).unwrap_err();
+        assert!(e.to_string().contains("1 samples have NaN"), "{e}");
+        assert!(!dir.path().join("bad.csv").exists());
     }
 
     #[test]
@@ -542,7 +580,7 @@ mod tests {
         let rows = [
             ("10,0,10,180,NaN,0,0", "r = NaN"),
             ("10,0,10,180,inf,0,0", "r = inf"),
-            ("10,0,10,180,0.1,-0.2,0", "g = -0.2"),
+            ("10,0,10,180,0.1,-1e101,0", "g = -1e101"),
             ("10,0,10,180,0.1,0.2", "expected 7"),
             ("10,0,x,180,0.1,0.2,0", "theta_o = 'x'"),
             ("190,0,10,180,0.1,0.2,0", "theta_i = 190"),
@@ -614,7 +652,10 @@ mod tests {
         assert_eq!(s.len(), 1);
         let cases = [
             (j(""), "no samples"),
-            (j(&ok.replace("0.2", "-0.2")), "samples[0].value[1] = -0.2"),
+            (
+                j(&ok.replace("0.2", "-1e101")),
+                "samples[0].value[1] = -1e101",
+            ),
             (
                 j(&ok.replace("\"value\"", "\"colour\": 1, \"value\"")),
                 "unknown field `colour`",

@@ -366,6 +366,7 @@ pub fn synthesize(brdf: &dyn Brdf, opts: &SynthOptions) -> Result<SampleSet> {
             file: None,
             format: "synthetic".into(),
             colour: None,
+            isotropic: false,
             notes: vec![format!(
                 "synthetic: model {model}, params [{}], pattern {}, noise {}, seed {}",
                 params.join(", "),

@@ -97,6 +97,8 @@ pub fn wi_at(theta_i_deg: f64) -> DVec3 {
 
 /// One thing to draw: a model (analytic, fitted or a measured table with a lookup) as
 /// curves, or measured samples as points.
+// A plot holds a few sources, so the inline sample set's size does not matter.
+#[allow(clippy::large_enum_variant)]
 pub enum Source {
     Model { label: String, brdf: Box<dyn Brdf> },
     Samples { label: String, set: SampleSet },
