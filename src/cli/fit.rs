@@ -1,8 +1,8 @@
 //! `brdfkit fit`: fit a registered model (or every model) to measured or synthetic samples.
 
 use anyhow::{Context, Result};
-use brdfkit::data::format::{read_samples, Format, ReadOptions};
-use brdfkit::fit::{fit, rank_models, FitOptions, Loss, Solver};
+use brdfkit::data::format::{detect, read_samples, Format, ReadOptions};
+use brdfkit::fit::{fit_model, rank_models, FitOptions, FitSource, Loss, Solver};
 use brdfkit::{registry, Rgb};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -67,7 +67,9 @@ pub struct FitArgs {
     /// Model to fit, or `all` for every model's default variant (a ranking table).
     #[arg(long, short = 'm')]
     pub model: String,
-    /// Variant of the model.
+    /// Variant of the model (default: the model's default variant, or on isotropic data —
+    /// MERL, NBRDF, Cornell, RGL with one φi node — the isotropic variant of a model whose
+    /// default is anisotropic; the report says which and why).
     #[arg(long)]
     pub variant: Option<String>,
     /// Fixed choices and starting values as key=value (e.g. -p d=ggx -p m=0.1).
@@ -167,25 +169,43 @@ pub fn run(args: &FitArgs) -> Result<()> {
     if let Some(out) = &args.output {
         brdfkit::data::atomic::refuse_same_file(&args.data, out)?;
     }
+    let format = match read.format {
+        Some(f) => f,
+        None => detect(&args.data)?,
+    };
     let set = read_samples(&args.data, &read)?;
+    // The fit file records its data so that an exporter can refit it (export --refit).
+    let source = FitSource::new(&args.data, format, &read, &opts);
     let show_bar = std::io::stderr().is_terminal() && !args.json;
     let ranking = args.model == "all";
     let reports = if ranking {
         // -p values are starting values of one model; a ranking fits every model's defaults.
         let bars = Bars::new(show_bar, opts.starts);
         let progress = |name: &str, done: usize, total: usize| bars.update(name, done, total);
-        let reports = rank_models(&set, &opts, Some(&progress))
+        let mut reports = rank_models(&set, &opts, Some(&progress))
             .with_context(|| format!("ranking the models on {}", args.data.display()))?;
         bars.finish();
+        for r in &mut reports {
+            r.source = Some(source.clone());
+        }
         reports
     } else {
         let kv = registry::parse_kv(&args.params)?;
-        let model = registry::build(&args.model, args.variant.as_deref(), &kv)?;
+        // Checked before the fit: an unknown model or variant is a usage error, not a fit's.
+        registry::build(&args.model, args.variant.as_deref(), &kv)?;
         let bars = Bars::new(show_bar, opts.starts);
         let progress = |done: usize, total: usize| bars.update(&args.model, done, total);
-        let report = fit(model.as_ref(), &set, &opts, Some(&progress))
-            .with_context(|| format!("fitting {} to {}", args.model, args.data.display()))?;
+        let mut report = fit_model(
+            &args.model,
+            args.variant.as_deref(),
+            &kv,
+            &set,
+            &opts,
+            Some(&progress),
+        )
+        .with_context(|| format!("fitting {} to {}", args.model, args.data.display()))?;
         bars.finish();
+        report.source = Some(source);
         vec![report]
     };
     if let Some(out) = &args.output {
@@ -203,23 +223,33 @@ pub fn run(args: &FitArgs) -> Result<()> {
     }
     if ranking {
         println!(
-            "{:<4} {:<18} {:>12} {:>12} {:>8}  parameters",
-            "rank", "model", "loss", "rmse", "seconds"
+            "{:<4} {:<18} {:<10} {:>12} {:>12} {:>8}  parameters",
+            "rank", "model", "variant", "loss", "rmse", "seconds"
         );
         for (i, r) in reports.iter().enumerate() {
             println!(
-                "{:<4} {:<18} {:>12.5e} {:>12.5e} {:>8.2}  {}",
+                "{:<4} {:<18} {:<10} {:>12.5e} {:>12.5e} {:>8.2}  {}",
                 i + 1,
                 r.model,
+                r.variant,
                 r.loss,
                 r.rmse,
                 r.seconds,
                 r.shape_summary()
             );
         }
+        // Why a variant other than the default was fitted, once per such model.
+        for r in reports.iter().filter(|r| r.variant != "default") {
+            if let Some(why) = &r.variant_reason {
+                println!("variant of {}: {why}", r.model);
+            }
+        }
     } else {
         let r = &reports[0];
         println!("model      {} ({})", r.model, r.variant);
+        if let Some(why) = &r.variant_reason {
+            println!("variant    {why}");
+        }
         for (k, v) in &r.params {
             let se = r
                 .uncertainty

@@ -17,9 +17,13 @@
 pub mod nnls;
 pub mod problem;
 pub mod solvers;
+pub mod source;
+pub mod variant;
 
 pub use problem::{Loss, Prepared, Problem};
 pub use solvers::Solver;
+pub use source::FitSource;
+pub use variant::{build_for_data, isotropic_variant, ModelForData};
 
 use crate::data::SampleSet;
 use crate::error::{Error, Result};
@@ -116,6 +120,14 @@ pub struct FitReport {
     pub uncertainty: Option<BTreeMap<String, Value>>,
     /// The data file, when there was one.
     pub data: Option<String>,
+    /// Which variant was fitted and why ([`build_for_data`]); `None` in fit files written
+    /// before it was recorded, or when the caller built the model itself.
+    #[serde(default)]
+    pub variant_reason: Option<String>,
+    /// The data file and the settings of the fit, enough to fit the same samples again;
+    /// `None` for in-memory samples and older fit files.
+    #[serde(default)]
+    pub source: Option<FitSource>,
 }
 
 impl FitReport {
@@ -570,6 +582,8 @@ fn report(
         starts: search.starts,
         uncertainty,
         data: data.source.clone(),
+        variant_reason: None,
+        source: None,
     };
     report.check_finite()?;
     Ok(report)
@@ -632,8 +646,26 @@ fn check_fixed(model: &dyn Brdf, fixed: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// Fits every registered model's default variant (built with its defaults) to `set` and
-/// returns the reports ranked by loss, lowest first. The data is prepared once.
+/// Fits the model `name` to `set`, in the variant [`build_for_data`] picks (`requested`, or
+/// the isotropic variant of an anisotropic model on isotropic data), built with `kv`
+/// (choices and starting values): the report records which variant and why.
+pub fn fit_model(
+    name: &str,
+    requested: Option<&str>,
+    kv: &[(String, String)],
+    set: &SampleSet,
+    opts: &FitOptions,
+    progress: Option<Progress>,
+) -> Result<FitReport> {
+    let chosen = build_for_data(name, requested, kv, set)?;
+    let mut report = fit(chosen.model.as_ref(), set, opts, progress)?;
+    report.variant_reason = Some(chosen.reason);
+    Ok(report)
+}
+
+/// Fits every registered model (built with its defaults, in the variant [`build_for_data`]
+/// picks: the default, or on isotropic data the isotropic variant of an anisotropic model)
+/// to `set` and returns the reports ranked by loss, lowest first. The data is prepared once.
 pub fn rank_models(
     set: &SampleSet,
     opts: &FitOptions,
@@ -642,14 +674,16 @@ pub fn rank_models(
     let data = prepare(set, opts)?;
     let mut reports = Vec::new();
     for name in registry::names() {
-        let model = registry::build_default(name, None)?;
-        let report = match progress {
+        let chosen = build_for_data(name, None, &[], set)?;
+        let model = chosen.model;
+        let mut report = match progress {
             Some(p) => {
                 let per_model = |done: usize, total: usize| p(name, done, total);
                 fit_prepared(model.as_ref(), &data, opts, Some(&per_model))?
             }
             None => fit_prepared(model.as_ref(), &data, opts, None)?,
         };
+        report.variant_reason = Some(chosen.reason);
         reports.push(report);
     }
     reports.sort_by(|a, b| a.loss.total_cmp(&b.loss));
