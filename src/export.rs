@@ -8,7 +8,9 @@
 //! | `cook-torrance` with `fresnel=conductor` | `roughconductor` with `eta`, `k` | D exact for `d=beckmann|ggx`; G as above (brdfkit's default is V-cavity) |
 //! | `cook-torrance` with `fresnel=dielectric` and kd | `roughplastic` (`int_ior = ior`, `diffuse_reflectance = kd`) | approximate: roughplastic also models the coating's transmission and internal reflection |
 //!
-//! Every other model has no Mitsuba 3 plugin of the same form and is refused with that list.
+//! Every other model has no Mitsuba 3 plugin of the same form and is refused with that list
+//! ([`has_mitsuba_form`]); [`crate::fit::refit`] fits the same data to the nearest form that
+//! has one (`export-mitsuba --refit`).
 
 /// Disney BRDF Explorer `.brdf` files (`brdfkit export-brdf`).
 pub mod brdf;
@@ -152,6 +154,25 @@ fn with_diffuse(fit: &FitReport, spec: Plugin, kd: [f64; 3]) -> Result<Plugin> {
     })
 }
 
+/// True when the fit's model, variant and choices have a Mitsuba 3 plugin of the same form
+/// (the table above; whether its reflectances fit in Mitsuba's [0, 1] is checked on export).
+#[must_use]
+pub fn has_mitsuba_form(fit: &FitReport) -> bool {
+    match (fit.model.as_str(), fit.variant.as_str()) {
+        ("lambert", _) => true,
+        ("beckmann", "default" | "anisotropic") => true,
+        ("ggx", "default" | "isotropic") => choice(fit, "fresnel", "none") == "none",
+        ("cook-torrance", _) => {
+            choice(fit, "d", "beckmann") != "gaussian"
+                && matches!(
+                    choice(fit, "fresnel", "schlick"),
+                    "conductor" | "dielectric"
+                )
+        }
+        _ => false,
+    }
+}
+
 fn plugin(fit: &FitReport) -> Result<Plugin> {
     let g_note = |g: &str, exact: &str| {
         if g == exact {
@@ -168,6 +189,9 @@ fn plugin(fit: &FitReport) -> Result<Plugin> {
             "has no Mitsuba 3 plugin of the same form; exportable: lambert, beckmann, ggx, cook-torrance with fresnel=conductor or dielectric",
         )
     };
+    if !has_mitsuba_form(fit) {
+        return Err(refuse());
+    }
     match (fit.model.as_str(), fit.variant.as_str()) {
         ("lambert", _) => Ok(Plugin {
             kind: "diffuse",
@@ -371,6 +395,8 @@ mod tests {
             starts: 1,
             uncertainty: None,
             data: None,
+            variant_reason: None,
+            source: None,
         }
     }
 

@@ -309,6 +309,23 @@ pub fn brdf_file_for_fit(fit: &FitReport, kv: &[(String, String)]) -> Result<Str
     brdf_file(model.as_ref(), &origin)
 }
 
+/// True when a BRDF Explorer shader implements the fit as it is: the model has a shader, and
+/// the fit is of its default variant with every choice at its default. Otherwise
+/// [`crate::fit::refit`] fits the same data to that form (`export-brdf --refit`).
+#[must_use]
+pub fn has_explorer_form(fit: &FitReport) -> bool {
+    let Ok(entry) = registry::entry(&fit.model) else {
+        return false;
+    };
+    shader_models().contains(&entry.name)
+        && fit.variant == "default"
+        && (entry.choices)().iter().all(|c| {
+            fit.choices
+                .get(c.name)
+                .is_none_or(|v| v.as_str() == c.default)
+        })
+}
+
 /// One parameter line of a `.brdf` file as BRDF Explorer reads it.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ExplorerParam {

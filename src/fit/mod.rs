@@ -16,11 +16,13 @@
 
 pub mod nnls;
 pub mod problem;
+pub mod refit;
 pub mod solvers;
 pub mod source;
 pub mod variant;
 
 pub use problem::{Loss, Prepared, Problem};
+pub use refit::{refit, Refit, RefitTarget};
 pub use solvers::Solver;
 pub use source::FitSource;
 pub use variant::{build_for_data, isotropic_variant, ModelForData};
@@ -124,8 +126,8 @@ pub struct FitReport {
     /// before it was recorded, or when the caller built the model itself.
     #[serde(default)]
     pub variant_reason: Option<String>,
-    /// The data file and the settings of the fit, enough to fit the same samples again;
-    /// `None` for in-memory samples and older fit files.
+    /// The data file and the settings of the fit, enough to fit the same samples again
+    /// ([`refit`]); `None` for in-memory samples and older fit files.
     #[serde(default)]
     pub source: Option<FitSource>,
 }
