@@ -98,6 +98,20 @@ fn export_mitsuba_refits_cook_torrance_from_the_fit_file() {
     assert!(text.contains("roughconductor"), "{text}");
     assert_eq!(v["export"].as_str().unwrap(), text);
     // Text form: the losses on stderr, the XML on stdout.
+    // A fit Mitsuba takes as it is is exported as it is, and the line says so.
+    let beckmann = fit_file(
+        dir.path(),
+        &data.join("cornell/cayman.brdf"),
+        "beckmann",
+        &[],
+    );
+    let r = brdfkit(&["export-mitsuba", s(&beckmann), "--refit", "--json"]);
+    assert!(r.ok_json()["refit"].is_null(), "{}", r.stdout);
+    assert!(
+        r.stderr.contains("refit not needed: beckmann"),
+        "{}",
+        r.stderr
+    );
     let r = brdfkit(&["export-mitsuba", s(&fit), "--refit"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(

@@ -57,6 +57,8 @@ pub struct ConvertArgs {
 
 /// Runs `brdfkit convert`: the library's [`convert`], then its report on one line.
 pub fn run(args: &ConvertArgs) -> anyhow::Result<()> {
+    // First: an output that is the input is refused whatever its extension says.
+    brdfkit::data::atomic::refuse_same_file(&args.input, &args.output)?;
     let to = match &args.to {
         Some(name) => Format::parse(name)?,
         None => Format::from_extension(&args.output)?,

@@ -35,6 +35,12 @@ pub fn refit_if_asked(
     asked: bool,
 ) -> Result<(FitReport, Option<Refit>)> {
     if target.accepts(&fit) {
+        if asked {
+            eprintln!(
+                "refit not needed: {} ({}) is exported as it is",
+                fit.model, fit.variant
+            );
+        }
         return Ok((fit, None));
     }
     if !asked {
