@@ -2,13 +2,15 @@
 
 use crate::brdf::{report_from, PyModel};
 use crate::samples::samples_or_path;
+use crate::samples::PySampleSet;
 use crate::{arg_error, to_python, OrRaise};
 use brdfkit::data::DEFAULT_MAX_SAMPLES;
-use brdfkit::fit::{fit as fit_model, rank_models, FitOptions, FitReport, Loss, Solver};
+use brdfkit::fit::{fit as fit_brdf, fit_model, rank_models, FitOptions, FitReport, FitSource};
+use brdfkit::fit::{refit, refit_samples, Loss, RefitTarget, Solver};
 use brdfkit::{registry, Brdf, Rgb};
 use indicatif::{ProgressBar, ProgressStyle};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 use std::path::PathBuf;
 use std::sync::Mutex;
 
@@ -122,6 +124,56 @@ impl PyFit {
         serde_json::to_string_pretty(&self.report)
             .map(|s| s + "\n")
             .map_err(|e| arg_error(format!("fit: {e}")))
+    }
+
+    /// The same data fitted to the nearest form an exporter has (`brdfkit export-mitsuba
+    /// --refit`): `target` "mitsuba" or "brdf-explorer". The data are read again from the path
+    /// the fit records (a fit of a file), or given as `samples` (a fit of arrays records
+    /// none; they are then fitted with `loss` and the other defaults). Returns
+    /// `(fit, report)`: the refitted `Fit` and what the change cost (`old_loss`, `new_loss`,
+    /// `ratio`, every form tried); `(self, None)` when the exporter takes this fit as it is.
+    #[pyo3(signature = (target = "mitsuba", samples = None, loss = "cosine"))]
+    fn refit<'py>(
+        slf: &Bound<'py, Self>,
+        target: &str,
+        samples: Option<&Bound<'py, PySampleSet>>,
+        loss: &str,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let target = match target {
+            "mitsuba" => RefitTarget::Mitsuba,
+            "brdf-explorer" | "brdf" => RefitTarget::BrdfExplorer,
+            other => {
+                return Err(arg_error(format!(
+                    "target: got '{}', expected mitsuba or brdf-explorer",
+                    brdfkit::error::excerpt(other)
+                )))
+            }
+        };
+        let report = &slf.get().report;
+        let done = match samples {
+            Some(s) => {
+                let opts = match &report.source {
+                    Some(src) => src.fit_options(std::path::Path::new("<fit>")).or_raise()?,
+                    None => FitOptions {
+                        loss: Loss::parse(loss, 80.0).or_raise()?,
+                        ..FitOptions::default()
+                    },
+                };
+                let set = &s.get().set;
+                py.detach(|| refit_samples(report, set, &opts, None, target))
+            }
+            None => py.detach(|| refit(report, std::path::Path::new("<fit>"), target)),
+        }
+        .or_raise()?;
+        match done {
+            None => PyTuple::new(py, [slf.clone().into_any(), py.None().into_bound(py)]),
+            Some(r) => {
+                let info = to_python(py, &r)?;
+                let fit = Bound::new(py, PyFit { report: r.fit })?;
+                PyTuple::new(py, [fit.into_any(), info])
+            }
+        }
     }
 
     /// Writes the fit file (atomically).
@@ -290,7 +342,9 @@ fn fit<'py>(
         max_iters,
         seed,
     )?;
-    let template: Box<dyn Brdf> = match model {
+    // A Model is fitted as it is; a name goes through the library's variant choice (the
+    // isotropic variant on isotropic data unless `variant` says otherwise), as the CLI's.
+    let template: Option<Box<dyn Brdf>> = match model {
         Some(m) if m.cast::<PyModel>().is_ok() => {
             if variant.is_some() || params.is_some() {
                 return Err(arg_error(
@@ -298,9 +352,13 @@ fn fit<'py>(
                 ));
             }
             let m = m.cast::<PyModel>()?;
-            PyModel::brdf(m).clone_box()
+            Some(PyModel::brdf(m).clone_box())
         }
-        other => {
+        _ => None,
+    };
+    let (name, kv) = match (&template, model) {
+        (Some(t), _) => (t.info().name.to_string(), Vec::new()),
+        (None, other) => {
             let name: String = match other {
                 None => "cook-torrance".to_string(),
                 Some(o) => o
@@ -313,21 +371,27 @@ fn fit<'py>(
                 ));
             }
             let kv = crate::brdf::kv_pairs(params)?;
-            registry::build(&name, variant, &kv).or_raise()?
+            // Checked before the data is read: an unknown model or variant fails at once.
+            registry::build(&name, variant, &kv).or_raise()?;
+            (name, kv)
         }
     };
-    let set = samples_or_path(py, samples, material, illuminant, max_samples)?;
+    let (set, source) = samples_or_path(py, samples, material, illuminant, max_samples)?;
     let progress =
         Progress::new(&progress.map_or_else(|| py.None().into_bound(py), |p| p.clone()))?;
-    let name = template.info().name;
-    let report = py
+    let mut report = py
         .detach(|| {
-            let cb = |done: usize, total: usize| progress.update(name, done, total);
-            let r = fit_model(template.as_ref(), &set, &opts, Some(&cb));
+            let cb = |done: usize, total: usize| progress.update(&name, done, total);
+            let r = match &template {
+                Some(t) => fit_brdf(t.as_ref(), &set, &opts, Some(&cb)),
+                None => fit_model(&name, variant, &kv, &set, &opts, Some(&cb)),
+            };
             progress.finish();
             r
         })
         .or_raise()?;
+    // A fit of a file records it (what `export-mitsuba --refit` reads again), as the CLI's.
+    report.source = source.map(|(path, format, read)| FitSource::new(&path, format, &read, &opts));
     Ok(PyFit { report })
 }
 
@@ -375,10 +439,10 @@ fn rank<'py>(
         max_iters,
         seed,
     )?;
-    let set = samples_or_path(py, samples, material, illuminant, max_samples)?;
+    let (set, source) = samples_or_path(py, samples, material, illuminant, max_samples)?;
     let progress =
         Progress::new(&progress.map_or_else(|| py.None().into_bound(py), |p| p.clone()))?;
-    let reports = py
+    let mut reports = py
         .detach(|| {
             let cb = |name: &str, done: usize, total: usize| progress.update(name, done, total);
             let r = rank_models(&set, &opts, Some(&cb));
@@ -386,6 +450,12 @@ fn rank<'py>(
             r
         })
         .or_raise()?;
+    if let Some((path, format, read)) = source {
+        let src = FitSource::new(&path, format, &read, &opts);
+        for r in &mut reports {
+            r.source = Some(src.clone());
+        }
+    }
     let fits = reports
         .into_iter()
         .map(|report| Bound::new(py, PyFit { report }))

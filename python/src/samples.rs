@@ -4,9 +4,9 @@
 use crate::arrays::{common_len, rows_to_array, vec_to_array, Floats, Vec3s};
 use crate::brdf::{parse_illuminant, PyBrdf};
 use crate::{arg_error, OrRaise};
+use brdfkit::data::convert::{write_set, ConvertOptions, Gamut};
 use brdfkit::data::format::{read_samples, write_samples, Format, ReadOptions};
-use brdfkit::data::merl::MerlTable;
-use brdfkit::data::samples_file::{write_csv, write_json, Units};
+use brdfkit::data::samples_file::Units;
 use brdfkit::data::synth::{synthesize, Pattern, SynthOptions};
 use brdfkit::data::{Provenance, SampleSet, DEFAULT_MAX_SAMPLES};
 use brdfkit::spectral::Illuminant;
@@ -41,21 +41,25 @@ pub fn read(
     Ok(PySampleSet { set })
 }
 
-/// A `SampleSet`, or a path that `read_samples` reads (with its options).
+/// A path's samples with what a fit file records of it (`FitSource`): the path, its format
+/// and the read options.
+pub type PathSource = (PathBuf, Format, ReadOptions);
+
+/// A `SampleSet`, or a path that `read_samples` reads (with its options, returned too).
 pub fn samples_or_path(
     py: Python<'_>,
     obj: &Bound<'_, PyAny>,
     material: Option<String>,
     illuminant: &str,
     max_samples: u64,
-) -> PyResult<SampleSet> {
+) -> PyResult<(SampleSet, Option<PathSource>)> {
     if let Ok(s) = obj.cast::<PySampleSet>() {
         if material.is_some() {
             return Err(arg_error(
                 "material: applies to a path (an NBRDF weights file), not to a SampleSet",
             ));
         }
-        return Ok(s.get().set.clone());
+        return Ok((s.get().set.clone(), None));
     }
     let path: PathBuf = obj.extract().map_err(|_| {
         arg_error(format!(
@@ -67,18 +71,27 @@ pub fn samples_or_path(
         ))
     })?;
     let illuminant = parse_illuminant(illuminant)?;
-    Ok(read(py, &path, None, material, illuminant, max_samples)?.set)
+    let format = brdfkit::data::format::detect(&path).or_raise()?;
+    let opts = ReadOptions {
+        format: Some(format),
+        material,
+        illuminant,
+        max_samples,
+    };
+    let set = py.detach(|| read_samples(&path, &opts)).or_raise()?;
+    Ok((set, Some((path, format, opts))))
 }
 
 #[pymethods]
 impl PySampleSet {
     #[new]
-    #[pyo3(signature = (wi, wo, value, weight = None))]
+    #[pyo3(signature = (wi, wo, value, weight = None, isotropic = false))]
     fn new(
         wi: &Bound<'_, PyAny>,
         wo: &Bound<'_, PyAny>,
         value: &Bound<'_, PyAny>,
         weight: Option<&Bound<'_, PyAny>>,
+        isotropic: bool,
     ) -> PyResult<Self> {
         let wi = Vec3s::new("wi", wi)?.unit()?;
         let wo = Vec3s::new("wo", wo)?.unit()?;
@@ -138,6 +151,7 @@ impl PySampleSet {
                     format: "arrays".into(),
                     colour: None,
                     notes: Vec::new(),
+                    isotropic,
                 },
             },
         })
@@ -230,17 +244,22 @@ impl PySampleSet {
     }
 
     /// Writes the samples in the format of `path`'s extension (or `format`): `.csv` and
-    /// `.json` sample files (angles in `units`, "deg" or "rad"), `.brdf` (Cornell), or a
-    /// MERL `.binary` table (each bin the mean of its samples, bins without samples
-    /// marked invalid). The write is atomic.
-    #[pyo3(signature = (path, format = None, units = "deg"))]
-    fn save(
+    /// `.json` sample files (angles in `units`, "deg" or "rad"; negative values kept),
+    /// `.brdf` (Cornell), or a MERL `.binary` table (each bin the mean of its samples), with
+    /// the rules of `brdfkit convert`: where the format cannot hold a sample (MERL: negative
+    /// channels, below the horizon) the write is refused unless `gamut="clamp"` (negatives
+    /// set to 0) or `allow_drop=True`. The write is atomic. Returns what was written, kept,
+    /// clamped, merged and left behind, per reason (the report of `convert --json`).
+    #[pyo3(signature = (path, format = None, units = "deg", gamut = "keep", allow_drop = false))]
+    fn save<'py>(
         &self,
-        py: Python<'_>,
+        py: Python<'py>,
         path: PathBuf,
         format: Option<&str>,
         units: &str,
-    ) -> PyResult<()> {
+        gamut: &str,
+        allow_drop: bool,
+    ) -> PyResult<Option<Bound<'py, PyAny>>> {
         let format = match format {
             Some(f) => Format::parse(f).or_raise()?,
             None => Format::from_extension(&path).or_raise()?,
@@ -255,14 +274,21 @@ impl PySampleSet {
                 )))
             }
         };
+        let gamut = Gamut::parse(gamut).or_raise()?;
         let set = &self.set;
-        py.detach(|| match format {
-            Format::Csv => write_csv(&path, set, units),
-            Format::Json => write_json(&path, set, units),
-            Format::Merl => MerlTable::from_samples(set).write(&path),
-            f => write_samples(&path, set, f),
-        })
-        .or_raise()
+        if format == Format::Cornell {
+            py.detach(|| write_samples(&path, set, format)).or_raise()?;
+            return Ok(None);
+        }
+        let opts = ConvertOptions {
+            to: format,
+            read: ReadOptions::default(),
+            units,
+            gamut,
+            allow_drop,
+        };
+        let report = py.detach(|| write_set(set, &path, &opts)).or_raise()?;
+        Ok(Some(crate::to_python(py, &report)?))
     }
 }
 
@@ -292,7 +318,61 @@ fn synth(
     Ok(PySampleSet { set })
 }
 
+/// Converts a measured file (`brdfkit convert`): to a MERL `.binary` table or `.csv`/`.json`
+/// samples (by `output`'s extension, or `to`), with `material` for NBRDF files. Where the
+/// target cannot hold a sample the conversion is refused unless `gamut="clamp"` or
+/// `allow_drop=True`. Returns the report `convert --json` prints (samples written, kept,
+/// clamped, merged, left behind per reason).
+#[pyfunction]
+#[pyo3(signature = (input, output, to = None, material = None, illuminant = "D65",
+    units = "deg", gamut = "keep", allow_drop = false, max_samples = DEFAULT_MAX_SAMPLES))]
+#[allow(clippy::too_many_arguments)]
+fn convert<'py>(
+    py: Python<'py>,
+    input: PathBuf,
+    output: PathBuf,
+    to: Option<&str>,
+    material: Option<String>,
+    illuminant: &str,
+    units: &str,
+    gamut: &str,
+    allow_drop: bool,
+    max_samples: u64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let to = match to {
+        Some(f) => Format::parse(f).or_raise()?,
+        None => Format::from_extension(&output).or_raise()?,
+    };
+    let units = match units {
+        "deg" => Units::Degrees,
+        "rad" => Units::Radians,
+        other => {
+            return Err(arg_error(format!(
+                "units: '{}' is not one of: deg, rad",
+                brdfkit::error::excerpt(other)
+            )))
+        }
+    };
+    let opts = ConvertOptions {
+        to,
+        read: ReadOptions {
+            format: None,
+            material,
+            illuminant: parse_illuminant(illuminant)?,
+            max_samples,
+        },
+        units,
+        gamut: Gamut::parse(gamut).or_raise()?,
+        allow_drop,
+    };
+    let report = py
+        .detach(|| brdfkit::data::convert::convert(&input, &output, &opts))
+        .or_raise()?;
+    crate::to_python(py, &report)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(convert, m)?)?;
     m.add_class::<PySampleSet>()?;
     m.add_function(wrap_pyfunction!(synth, m)?)?;
     Ok(())

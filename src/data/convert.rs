@@ -388,9 +388,34 @@ pub fn convert(input: &Path, output: &Path, opts: &ConvertOptions) -> Result<Con
                 ..ConversionReport::default()
             })
         }
-        Format::Merl => {
+        Format::Merl | Format::Csv | Format::Json => {
             let set = read_samples(input, &read)?;
-            let mut p = prepare(&set, Format::Merl, opts.gamut, opts.allow_drop)?;
+            let mut report = write_set(&set, output, opts)?;
+            report.from = from.name().into();
+            Ok(report)
+        }
+        other => Err(Error::argument(
+            "to",
+            format!(
+                "{}: cannot convert to {}; convert writes merl, csv or json",
+                output.display(),
+                other.name()
+            ),
+        )),
+    }
+}
+
+/// Writes samples already in memory as `opts.to` (a MERL table, binned, or CSV/JSON
+/// samples) under the same gamut and drop rules as [`convert`] (`opts.read` is unused):
+/// what `convert` does after reading, and what a caller with its own samples calls.
+pub fn write_set(
+    set: &SampleSet,
+    output: &Path,
+    opts: &ConvertOptions,
+) -> Result<ConversionReport> {
+    match opts.to {
+        Format::Merl => {
+            let mut p = prepare(set, Format::Merl, opts.gamut, opts.allow_drop)?;
             let table = MerlTable::from_samples(&p.set);
             let mut per_bin = std::collections::HashMap::new();
             for [wi, wo] in &p.set.pairs {
@@ -406,21 +431,18 @@ pub fn convert(input: &Path, output: &Path, opts: &ConvertOptions) -> Result<Con
             Ok(p.report)
         }
         Format::Csv | Format::Json => {
-            let set = read_samples(input, &read)?;
-            let p = prepare(&set, opts.to, opts.gamut, opts.allow_drop)?;
+            let p = prepare(set, opts.to, opts.gamut, opts.allow_drop)?;
             if opts.to == Format::Csv {
                 write_csv(output, &p.set, opts.units)?;
             } else {
                 write_json(output, &p.set, opts.units)?;
             }
-            let mut report = p.report;
-            report.from = from.name().into();
-            Ok(report)
+            Ok(p.report)
         }
         other => Err(Error::argument(
             "to",
             format!(
-                "{}: cannot convert to {}; convert writes merl, csv or json",
+                "{}: cannot write samples as {}; samples are written as merl, csv or json",
                 output.display(),
                 other.name()
             ),

@@ -22,7 +22,7 @@ pub mod source;
 pub mod variant;
 
 pub use problem::{Loss, Prepared, Problem};
-pub use refit::{refit, Refit, RefitTarget};
+pub use refit::{refit, refit_samples, Refit, RefitTarget};
 pub use solvers::Solver;
 pub use source::FitSource;
 pub use variant::{build_for_data, isotropic_variant, ModelForData};
@@ -318,6 +318,8 @@ impl FitReport {
             starts: 0,
             uncertainty: None,
             data: None,
+            variant_reason: None,
+            source: None,
         }
     }
 }

@@ -20,7 +20,8 @@
 //! is not a candidate: its export, roughplastic, drops ks and adds the coating's
 //! transmission, so no brdfkit fit has its loss.
 
-use super::{build_for_data, fit_prepared, prepare, FitOptions, FitReport, Problem};
+use super::{build_for_data, fit_prepared, prepare, FitOptions, FitReport, FitSource, Problem};
+use crate::data::SampleSet;
 use crate::error::{Error, Result};
 use crate::registry;
 use serde::Serialize;
@@ -173,7 +174,23 @@ pub fn refit(fit: &FitReport, fit_file: &Path, target: RefitTarget) -> Result<Op
     })?;
     let set = source.read_samples(fit_file)?;
     let opts = source.fit_options(fit_file)?;
-    let data = prepare(&set, &opts)?;
+    refit_samples(fit, &set, &opts, Some(source), target)
+}
+
+/// [`refit`] on samples the caller has (a fit of in-memory samples records no source): fits
+/// `set` with `opts` to the nearest form `target` can export. `source`, when given, is
+/// recorded in the refitted report. `Ok(None)` when `target` accepts the fit as it is.
+pub fn refit_samples(
+    fit: &FitReport,
+    set: &SampleSet,
+    opts: &FitOptions,
+    source: Option<&FitSource>,
+    target: RefitTarget,
+) -> Result<Option<Refit>> {
+    if target.accepts(fit) {
+        return Ok(None);
+    }
+    let data = prepare(set, opts)?;
     let original = fit.build_model()?;
     let old_loss = Problem::new(original.as_ref(), &data.fitted).direct_loss(original.as_ref());
     let mut notes = Vec::new();
@@ -191,7 +208,7 @@ pub fn refit(fit: &FitReport, fit_file: &Path, target: RefitTarget) -> Result<Op
             .iter()
             .map(|(k, v)| ((*k).to_string(), v.clone()))
             .collect();
-        let chosen = build_for_data(cand.model, cand.variant.as_deref(), &kv, &set)?;
+        let chosen = build_for_data(cand.model, cand.variant.as_deref(), &kv, set)?;
         // Parameters held in the original fit stay held where the new form has them.
         let specs = chosen.model.param_specs();
         let cand_opts = FitOptions {
@@ -205,7 +222,7 @@ pub fn refit(fit: &FitReport, fit_file: &Path, target: RefitTarget) -> Result<Op
         };
         let mut report = fit_prepared(chosen.model.as_ref(), &data, &cand_opts, None)?;
         report.variant_reason = Some(chosen.reason);
-        report.source = Some(source.clone());
+        report.source = source.cloned();
         if !target.accepts(&report) {
             // A candidate is built to be exportable; one that is not is a bug in the table.
             return Err(Error::solver(

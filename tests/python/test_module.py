@@ -192,7 +192,7 @@ def test_fit_from_arrays_equals_cli(tmp_path):
     np.testing.assert_allclose(f.loss, cli["loss"], rtol=1e-9)
     # The fit file is the CLI's, field for field (timings aside; the data path is the CLI's own).
     mine = json.loads(f.to_json())
-    for k in set(cli) - {"seconds", "params", "loss", "rmse", "rmse_rgb", "relative_error_rgb", "uncertainty", "data", "loss_all_samples"}:
+    for k in set(cli) - {"seconds", "params", "loss", "rmse", "rmse_rgb", "relative_error_rgb", "uncertainty", "data", "loss_all_samples", "source"}:
         assert mine[k] == cli[k], k
 
 

@@ -18,6 +18,7 @@ __all__ = [
     "models",
     "SampleSet",
     "synth",
+    "convert",
     "Fit",
     "fit",
     "rank",
@@ -136,8 +137,15 @@ class SampleSet:
     optional ``weight`` (N,) ≥ 0."""
 
     def __new__(
-        cls, wi: npt.ArrayLike, wo: npt.ArrayLike, value: npt.ArrayLike, weight: Optional[npt.ArrayLike] = None
-    ) -> "SampleSet": ...
+        cls,
+        wi: npt.ArrayLike,
+        wo: npt.ArrayLike,
+        value: npt.ArrayLike,
+        weight: Optional[npt.ArrayLike] = None,
+        isotropic: bool = False,
+    ) -> "SampleSet":
+        """``isotropic=True`` says the surface is isotropic: ``fit`` then uses the isotropic
+        variant of a model whose default variant is anisotropic."""
     @staticmethod
     def read(
         path: _Path, material: Optional[str] = None, illuminant: str = "D65", max_samples: int = ...
@@ -162,8 +170,12 @@ class SampleSet:
     def provenance(self) -> dict[str, Any]:
         """Where the samples came from (file, format, colour conversion, notes)."""
     def __len__(self) -> int: ...
-    def save(self, path: _Path, format: Optional[str] = None, units: str = "deg") -> None:
-        """Writes the samples (``.csv``, ``.json``, ``.brdf`` or a MERL ``.binary`` table), atomically."""
+    def save(
+        self, path: _Path, format: Optional[str] = None, units: str = "deg", gamut: str = "keep", allow_drop: bool = False
+    ) -> Optional[dict[str, Any]]:
+        """Writes the samples (``.csv``, ``.json``, ``.brdf`` or a MERL ``.binary`` table), atomically,
+        under ``brdfkit convert``'s rules: a sample the format cannot hold is refused unless
+        ``gamut="clamp"`` or ``allow_drop=True``. Returns the conversion report (None for ``.brdf``)."""
 
 @final
 class Fit:
@@ -206,8 +218,26 @@ class Fit:
         """Every field of the fit file as a dict."""
     def to_json(self) -> str:
         """The fit file's text, exactly as ``brdfkit fit -o`` writes it."""
+    def refit(
+        self, target: str = "mitsuba", samples: Optional[SampleSet] = None, loss: str = "cosine"
+    ) -> tuple["Fit", Optional[dict[str, Any]]]:
+        """The data fitted again to the nearest form ``target`` ("mitsuba", "brdf-explorer") can
+        export, with what the change cost; ``(self, None)`` when no change is needed."""
     def save(self, path: _Path) -> None:
         """Writes the fit file (atomically)."""
+
+def convert(
+    input: _Path,
+    output: _Path,
+    to: Optional[str] = None,
+    material: Optional[str] = None,
+    illuminant: str = "D65",
+    units: str = "deg",
+    gamut: str = "keep",
+    allow_drop: bool = False,
+    max_samples: int = ...,
+) -> dict[str, Any]:
+    """Converts a measured file (``brdfkit convert``); returns the conversion report."""
 
 def models() -> list[dict[str, Any]]:
     """Every registered model: what ``brdfkit list --json`` prints."""
