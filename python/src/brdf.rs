@@ -438,19 +438,8 @@ impl PyModel {
     /// The numeric parameters by name; RGB parameters as 3-tuples.
     #[getter]
     fn params<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
-        let py = slf.py();
         let brdf = Self::brdf(slf);
-        let d = PyDict::new(py);
-        for (k, v) in named_params(brdf, &brdf.params()) {
-            match v {
-                Value::Array(a) => {
-                    let xs: Vec<f64> = a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect();
-                    d.set_item(k, PyTuple::new(py, xs)?)?;
-                }
-                other => d.set_item(k, other.as_f64().unwrap_or(f64::NAN))?,
-            }
-        }
-        Ok(d)
+        crate::fitting::values_dict(slf.py(), &named_params(brdf, &brdf.params()))
     }
 
     /// The discrete settings (`d`, `g`, `fresnel`) by name.

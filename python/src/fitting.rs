@@ -35,6 +35,18 @@ fn value_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'p
     })
 }
 
+/// Parameter values by name as a dict (RGB as 3-tuples).
+pub fn values_dict<'py>(
+    py: Python<'py>,
+    map: &std::collections::BTreeMap<String, serde_json::Value>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in map {
+        d.set_item(k, value_to_py(py, v)?)?;
+    }
+    Ok(d)
+}
+
 #[pymethods]
 impl PyFit {
     /// Reads a fit file (or a fit as a dict), checked as the CLI checks it.
@@ -48,25 +60,18 @@ impl PyFit {
     /// The fitted parameters by name (RGB as 3-tuples), in natural units.
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for (k, v) in &self.report.params {
-            d.set_item(k, value_to_py(py, v)?)?;
-        }
-        Ok(d)
+        values_dict(py, &self.report.params)
     }
 
     /// The standard error of each parameter (same shape as `params`), or None where the
     /// Jacobian is singular.
     #[getter]
     fn stderr<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(u) = &self.report.uncertainty else {
-            return Ok(None);
-        };
-        let d = PyDict::new(py);
-        for (k, v) in u {
-            d.set_item(k, value_to_py(py, v)?)?;
-        }
-        Ok(Some(d))
+        self.report
+            .uncertainty
+            .as_ref()
+            .map(|u| values_dict(py, u))
+            .transpose()
     }
 
     /// The minimized loss (`loss_name` says which).

@@ -41,6 +41,26 @@ pub fn read(
     Ok(PySampleSet { set })
 }
 
+/// The format asked for by name, else the one `path`'s extension says.
+fn output_format(name: Option<&str>, path: &Path) -> PyResult<Format> {
+    match name {
+        Some(f) => Format::parse(f).or_raise(),
+        None => Format::from_extension(path).or_raise(),
+    }
+}
+
+/// The angle unit of CSV/JSON output: "deg" or "rad".
+fn parse_units(units: &str) -> PyResult<Units> {
+    match units {
+        "deg" => Ok(Units::Degrees),
+        "rad" => Ok(Units::Radians),
+        other => Err(arg_error(format!(
+            "units: '{}' is not one of: deg, rad",
+            brdfkit::error::excerpt(other)
+        ))),
+    }
+}
+
 /// A path's samples with what a fit file records of it (`FitSource`): the path, its format
 /// and the read options.
 pub type PathSource = (PathBuf, Format, ReadOptions);
@@ -260,20 +280,8 @@ impl PySampleSet {
         gamut: &str,
         allow_drop: bool,
     ) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let format = match format {
-            Some(f) => Format::parse(f).or_raise()?,
-            None => Format::from_extension(&path).or_raise()?,
-        };
-        let units = match units {
-            "deg" => Units::Degrees,
-            "rad" => Units::Radians,
-            other => {
-                return Err(arg_error(format!(
-                    "units: '{}' is not one of: deg, rad",
-                    brdfkit::error::excerpt(other)
-                )))
-            }
-        };
+        let format = output_format(format, &path)?;
+        let units = parse_units(units)?;
         let gamut = Gamut::parse(gamut).or_raise()?;
         let set = &self.set;
         if format == Format::Cornell {
@@ -339,20 +347,8 @@ fn convert<'py>(
     allow_drop: bool,
     max_samples: u64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let to = match to {
-        Some(f) => Format::parse(f).or_raise()?,
-        None => Format::from_extension(&output).or_raise()?,
-    };
-    let units = match units {
-        "deg" => Units::Degrees,
-        "rad" => Units::Radians,
-        other => {
-            return Err(arg_error(format!(
-                "units: '{}' is not one of: deg, rad",
-                brdfkit::error::excerpt(other)
-            )))
-        }
-    };
+    let to = output_format(to, &output)?;
+    let units = parse_units(units)?;
     let opts = ConvertOptions {
         to,
         read: ReadOptions {
