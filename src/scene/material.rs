@@ -11,7 +11,7 @@
 //! ([`Brdf::linear_basis`]); a measured source has no `kd` and refuses a base colour.
 
 use super::schema::{at, MaterialSpec};
-use crate::data::format::detect;
+use crate::data::format::{detect, Format};
 use crate::data::{open_measured, Lookup, MeasuredOptions};
 use crate::error::Result;
 use crate::fit::FitReport;
@@ -78,7 +78,13 @@ fn open_measured_material(
     let opts = MeasuredOptions {
         format: Some(format),
         material: nbrdf_material.map(str::to_string),
-        lookup: Lookup::Interpolated,
+        // A MERL table is interpolated (a render shows its bins otherwise); the other
+        // formats have their own interpolants and refuse the option.
+        lookup: if format == Format::Merl {
+            Lookup::Interpolated
+        } else {
+            Lookup::Nearest
+        },
         illuminant: crate::spectral::Illuminant::D65,
     };
     let b = open_measured(path, &opts)?;
