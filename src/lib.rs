@@ -25,7 +25,7 @@
 //! |---|---|
 //! | models | [`model`] (the [`Brdf`] trait, one file per model, the [`registry`]), [`microfacet`], [`fresnel`], [`geometry`] |
 //! | data | [`data`] (one module per format), [`spectral`] |
-//! | jobs | [`check`], [`fit`], [`plot`], [`cost`], [`bench`], [`scene`] (the preview renderer) |
+//! | jobs | [`check`], [`fit`], [`survey`], [`plot`], [`cost`], [`bench`], [`scene`] (the preview renderer) |
 //! | surface detail, NPR | [`surface`] (height fields, parallax methods, NPR primitives) |
 
 pub mod bench;
@@ -44,6 +44,7 @@ pub mod plot;
 pub mod scene;
 pub mod spectral;
 pub mod surface;
+pub mod survey;
 
 pub use error::{Error, Result};
 pub use model::registry;
