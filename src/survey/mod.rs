@@ -13,7 +13,9 @@
 //!   table rewritten atomically without it). Finished task ids are skipped; a task that fails
 //!   is recorded with its error and the survey goes on. When every task of the plan is in
 //!   the table it is rewritten sorted by task id, so the finished table does not depend on
-//!   the order the tasks ran in (only the timing field `fit.seconds` does).
+//!   the order the tasks ran in (only the timing field `fit.seconds` does). Each fit runs on
+//!   one thread (a material's tasks side by side), so no fit depends on how the machine's
+//!   load splits its sums (docs/survey.md).
 
 use crate::data::format::{detect, info_json, read_samples, Format, ReadOptions};
 use crate::data::nbrdf::NbrdfFile;
@@ -21,6 +23,7 @@ use crate::data::{FileInfo, SampleSet};
 use crate::error::{Error, Result};
 use crate::fit::{build_for_data, fit_prepared, prepare, FitOptions, FitReport, FitSource, Loss};
 use crate::registry;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
@@ -202,8 +205,10 @@ pub fn parse_models(spec: &str) -> Result<Vec<String>> {
 pub fn parse_losses(spec: &str, cutoff_deg: f64) -> Result<Vec<Loss>> {
     let mut out: Vec<Loss> = Vec::new();
     for name in spec.split(',').map(str::trim) {
-        let loss =
-            Loss::parse(name, cutoff_deg).map_err(|e| Error::argument("losses", e.to_string()))?;
+        let loss = Loss::parse(name, cutoff_deg).map_err(|e| match e {
+            Error::InvalidArgument { message, .. } => Error::argument("losses", message),
+            other => other,
+        })?;
         loss.validate()?;
         if !out.iter().any(|l| l.name() == loss.name()) {
             out.push(loss);
@@ -372,7 +377,8 @@ pub struct Summary {
 pub type Progress<'a> = &'a (dyn Fn(usize, usize, &Row) + Sync);
 
 /// Runs the tasks of `plan` that `dir`'s table does not hold yet, one material at a time
-/// (its samples read once, prepared once per loss), appending a row per task.
+/// (its samples read once, prepared once per loss; its tasks side by side on the rayon pool,
+/// each fit on one thread), appending a row per task as it finishes.
 pub fn run(plan: &Plan, dir: &Path, progress: Option<Progress>) -> Result<Summary> {
     plan.fit.validate()?;
     if plan.models.is_empty() || plan.losses.is_empty() {
@@ -405,18 +411,36 @@ pub fn run(plan: &Plan, dir: &Path, progress: Option<Progress>) -> Result<Summar
         if todo.is_empty() {
             continue;
         }
-        let rows = material_rows(plan, m, &todo);
-        for row in rows {
+        // Rows are appended as their tasks finish; the first failure to append stops the
+        // run once the material's running tasks are done.
+        let state = std::sync::Mutex::new((&mut table, &mut summary, &mut done, None));
+        let emit = |row: Row| {
+            let mut st = state
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            let (table, summary, done, failure) = &mut *st;
+            if failure.is_some() {
+                return;
+            }
             if row.status == "ok" {
                 summary.ok += 1;
             } else {
                 summary.errors += 1;
             }
-            done += 1;
+            **done += 1;
             if let Some(p) = progress {
-                p(done, total, &row);
+                p(**done, total, &row);
             }
-            table.append(row)?;
+            if let Err(e) = table.append(row) {
+                *failure = Some(e);
+            }
+        };
+        material_rows(plan, m, &todo, &emit);
+        let (_, _, _, failure) = state
+            .into_inner()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(e) = failure {
+            return Err(e);
         }
     }
     let all = plan.task_ids();
@@ -427,9 +451,27 @@ pub fn run(plan: &Plan, dir: &Path, progress: Option<Progress>) -> Result<Summar
     Ok(summary)
 }
 
-/// The rows of one material's `todo` tasks; every failure (reading, choosing the variant,
-/// fitting) becomes that task's error row.
-fn material_rows(plan: &Plan, m: &Material, todo: &[(&Loss, &String)]) -> Vec<Row> {
+/// Runs `f` on a pool of one thread. The fitter's parallel sums split their work where
+/// idle threads steal it, so on a loaded machine the same fit can differ in its last bits
+/// from one run to the next; one thread per fit makes every fit's arithmetic the same on
+/// every run, and the survey runs its tasks side by side instead.
+fn on_one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| Error::solver("survey", format!("cannot start a fitting thread: {e}")))?;
+    Ok(pool.install(f))
+}
+
+/// Runs one material's `todo` tasks side by side, handing each row to `emit` as it
+/// finishes; every failure (reading, preparing, choosing the variant, fitting) becomes that
+/// task's error row.
+fn material_rows(
+    plan: &Plan,
+    m: &Material,
+    todo: &[(&Loss, &String)],
+    emit: &(dyn Fn(Row) + Sync),
+) {
     let row = |loss: &Loss, model: &str| Row {
         task: task_id(&m.id, model, loss.name()),
         material: m.id.clone(),
@@ -442,12 +484,12 @@ fn material_rows(plan: &Plan, m: &Material, todo: &[(&Loss, &String)]) -> Vec<Ro
         info: None,
     };
     let failed = |e: &Error| {
-        todo.iter()
-            .map(|(l, model)| Row {
+        for (l, model) in todo {
+            emit(Row {
                 error: Some(e.to_string()),
                 ..row(l, model)
-            })
-            .collect::<Vec<_>>()
+            });
+        }
     };
     let set = match m.read() {
         Ok(s) => s,
@@ -457,32 +499,39 @@ fn material_rows(plan: &Plan, m: &Material, todo: &[(&Loss, &String)]) -> Vec<Ro
         Ok(v) => v,
         Err(e) => return failed(&e),
     };
+    let options = |loss: &Loss| FitOptions {
+        loss: *loss,
+        ..plan.fit.clone()
+    };
     // Prepared once per loss, shared by that loss's models (as rank_models does).
     let mut prepared: BTreeMap<&str, Result<crate::fit::FitData>> = BTreeMap::new();
-    let mut out = Vec::with_capacity(todo.len());
-    for (loss, model) in todo {
-        let opts = FitOptions {
-            loss: **loss,
-            ..plan.fit.clone()
-        };
-        let data = prepared
-            .entry(loss.name())
-            .or_insert_with(|| prepare(&set, &opts));
+    for (loss, _) in todo {
+        if !prepared.contains_key(loss.name()) {
+            let data = on_one_thread(|| prepare(&set, &options(loss))).and_then(|d| d);
+            prepared.insert(loss.name(), data);
+        }
+    }
+    todo.par_iter().with_max_len(1).for_each(|(loss, model)| {
+        let opts = options(loss);
         let mut r = Row {
             info: Some(info.clone()),
             ..row(loss, model)
         };
-        let data = match data {
-            Ok(d) => &*d,
-            Err(e) => {
+        let data = match prepared.get(loss.name()) {
+            Some(Ok(d)) => d,
+            Some(Err(e)) => {
                 r.error = Some(e.to_string());
-                out.push(r);
-                continue;
+                return emit(r);
+            }
+            None => {
+                r.error = Some("the data were not prepared for this loss".into());
+                return emit(r);
             }
         };
         let result = build_for_data(model, None, &[], &set).and_then(|chosen| {
             r.variant = Some(chosen.model.info().variant.unwrap_or("default").to_string());
-            let mut report = fit_prepared(chosen.model.as_ref(), data, &opts, None)?;
+            let mut report =
+                on_one_thread(|| fit_prepared(chosen.model.as_ref(), data, &opts, None))??;
             report.variant_reason = Some(chosen.reason);
             report.source = Some(FitSource::new(&m.path, m.format, &m.read_options(), &opts));
             Ok(report)
@@ -494,9 +543,8 @@ fn material_rows(plan: &Plan, m: &Material, todo: &[(&Loss, &String)]) -> Vec<Ro
             }
             Err(e) => r.error = Some(e.to_string()),
         }
-        out.push(r);
-    }
-    out
+        emit(r);
+    });
 }
 
 #[cfg(test)]

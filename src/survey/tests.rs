@@ -99,19 +99,18 @@ fn a_partial_last_line_is_dropped_and_its_task_run_again() {
     let s = run(&p, out.path(), None).unwrap();
     assert!(s.dropped_partial);
     assert_eq!((s.skipped, s.ok + s.errors), (3, 9));
-    let strip = |text: &str| -> Vec<Value> {
-        text.lines()
-            .map(|l| {
-                let mut v: Value = serde_json::from_str(l).unwrap();
-                if let Some(f) = v.get_mut("fit").and_then(Value::as_object_mut) {
-                    f.remove("seconds");
-                }
-                v
-            })
-            .collect()
+    let timeless = |mut rows: Vec<Row>| {
+        for f in rows.iter_mut().filter_map(|r| r.fit.as_mut()) {
+            f.seconds = 0.0;
+        }
+        rows
     };
-    let resumed = std::fs::read_to_string(&path).unwrap();
-    assert_eq!(strip(&resumed), strip(&full));
+    let resumed = Table::open(out.path()).unwrap().rows;
+    let whole: Vec<Row> = full
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(timeless(resumed), timeless(whole));
 }
 
 #[test]
