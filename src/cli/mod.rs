@@ -17,6 +17,7 @@ pub mod list;
 pub mod plot;
 pub mod probe;
 pub mod render;
+pub mod survey;
 pub mod synth;
 
 use clap::{Parser, Subcommand};
@@ -42,6 +43,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Fit a model (or every model) to measured or synthetic samples.
     Fit(fit::FitArgs),
+    /// Fit every model to every material of a database into a resumable results table.
+    Survey(survey::SurveyArgs),
     /// A fit file as a Mitsuba 3 BSDF (XML snippet, or a load_dict dict with --dict).
     ExportMitsuba(export::ExportMitsubaArgs),
     /// A model or a fit as a Disney BRDF Explorer .brdf file (GLSL with a parameter block).
@@ -88,6 +91,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Status> {
         Command::Eval(a) => eval::run(&a),
         Command::Check(a) => check::run(&a),
         Command::Fit(a) => fit::run(&a).map(|()| Status::Success),
+        Command::Survey(a) => survey::run(&a).map(|()| Status::Success),
         Command::ExportMitsuba(a) => export::run(&a).map(|()| Status::Success),
         Command::ExportBrdf(a) => export_brdf::run(&a).map(|()| Status::Success),
         Command::Synth(a) => synth::run(&a).map(|()| Status::Success),
@@ -146,6 +150,7 @@ impl Command {
             Command::Eval(_) => "eval",
             Command::Check(_) => "check",
             Command::Fit(_) => "fit",
+            Command::Survey(_) => "survey",
             Command::ExportMitsuba(_) => "export-mitsuba",
             Command::ExportBrdf(_) => "export-brdf",
             Command::Synth(_) => "synth",
@@ -182,6 +187,7 @@ const FLAGS: &[(&str, &str, &str)] = &[
     // Positional.
     ("export-brdf", "model", "MODEL"),
     ("convert", "output", "OUT"),
+    ("survey", "sources", "SOURCES"),
     // A MERL table's trilinear lookup is a switch.
     ("eval", "lookup", "--interpolate"),
 ];
