@@ -112,13 +112,11 @@ impl PyBrdf {
         let names = ["theta_i", "phi_i", "theta_o", "phi_o"];
         let args = [theta_i, phi_i, theta_o, phi_o];
         // Each argument checked alone first, so an error names it.
-        let arrays = names
-            .iter()
-            .zip(args)
-            .map(|(name, a)| Floats::new(name, a).map(|f| f.shape.clone()).map(|_| a))
-            .collect::<PyResult<Vec<_>>>()?;
+        for (name, a) in names.iter().zip(&args) {
+            Floats::new(name, a)?;
+        }
         let b = np
-            .call_method1("broadcast_arrays", PyTuple::new(py, &arrays)?)
+            .call_method1("broadcast_arrays", PyTuple::new(py, args)?)
             .map_err(|e| arg_error(format!("theta_i, phi_i, theta_o, phi_o: {e}")))?;
         let parts: Vec<Bound<'py, PyAny>> = b.try_iter()?.collect::<PyResult<_>>()?;
         let floats = names
@@ -359,27 +357,6 @@ impl PyModel {
     pub fn brdf<'a>(slf: &'a Bound<'_, Self>) -> &'a dyn Brdf {
         slf.as_super().get().inner.as_ref()
     }
-
-    /// The current choices and values as `key=value` pairs that rebuild the model.
-    fn current_kv(brdf: &dyn Brdf) -> Vec<(String, String)> {
-        let mut kv: Vec<(String, String)> = brdf
-            .choices()
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v))
-            .collect();
-        for (k, v) in named_params(brdf, &brdf.params()) {
-            let text = match v {
-                Value::Array(a) => a
-                    .iter()
-                    .map(|x| format!("{:?}", x.as_f64().unwrap_or(f64::NAN)))
-                    .collect::<Vec<_>>()
-                    .join(","),
-                other => format!("{:?}", other.as_f64().unwrap_or(f64::NAN)),
-            };
-            kv.push((k, text));
-        }
-        kv
-    }
 }
 
 /// A fit's model from a fit file path or a dict (what `Fit.to_json()` holds).
@@ -390,16 +367,7 @@ pub fn report_from(obj: &Bound<'_, PyAny>) -> PyResult<FitReport> {
         }
     }
     let text = to_json_text(obj, "fit")?;
-    let what = Path::new("<fit dict>");
-    let report: FitReport = serde_json::from_str(&text).map_err(|e| {
-        crate::err(brdfkit::Error::format(
-            what,
-            format!("line {}, column {}", e.line(), e.column()),
-            format!("not a brdfkit fit: {e}"),
-        ))
-    })?;
-    report.check_params(what).or_raise()?;
-    Ok(report)
+    FitReport::parse(&text, Path::new("<fit dict>")).or_raise()
 }
 
 #[pymethods]
@@ -466,7 +434,8 @@ impl PyModel {
     ) -> PyResult<Bound<'py, PyModel>> {
         let brdf = Self::brdf(slf);
         let info = brdf.info();
-        let mut kv = Self::current_kv(brdf);
+        // The current choices and values as a fit file would hold them, then the changes.
+        let mut kv = FitReport::describing(brdf).key_values().or_raise()?;
         kv.extend(kv_pairs(params)?);
         let new = registry::build(info.name, info.variant, &kv).or_raise()?;
         PyModel::create(slf.py(), new)

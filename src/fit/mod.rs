@@ -138,7 +138,13 @@ impl FitReport {
     /// `key=value` given to [`registry::build`] is checked.
     pub fn load(path: &Path) -> Result<FitReport> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let report: FitReport = serde_json::from_str(&text).map_err(|e| {
+        FitReport::parse(&text, path)
+    }
+
+    /// Parses and checks a fit file's text as [`FitReport::load`] does; `path` names it in
+    /// errors (a caller holding the text in memory passes a label).
+    pub fn parse(text: &str, path: &Path) -> Result<FitReport> {
+        let report: FitReport = serde_json::from_str(text).map_err(|e| {
             Error::format(
                 path,
                 format!("line {}, column {}", e.line(), e.column()),
