@@ -4,8 +4,8 @@
 use crate::arg_error;
 use brdfkit::data::pairs::UNIT_TOLERANCE;
 use glam::DVec3;
+use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
-use numpy::{PyUntypedArrayMethods, ToPyArray};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
@@ -328,8 +328,9 @@ where
 /// Vectors as a new `(n, 3)` float64 array.
 pub fn rows_to_array<'py>(py: Python<'py>, rows: &[DVec3]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = rows.iter().flat_map(|v| v.to_array()).collect();
-    let a = flat.to_pyarray(py);
-    a.reshape([rows.len(), 3])
+    // One copy: the Vec is handed to NumPy and reshaped in place.
+    PyArray1::from_vec(py, flat)
+        .reshape([rows.len(), 3])
         .unwrap_or_else(|_| PyArray2::zeros(py, [rows.len(), 3], false))
 }
 

@@ -42,14 +42,19 @@ fn spectrum_to_xyz<'py>(
     }
     let data = v.data();
     let xyz: Vec<DVec3> = if bands {
-        // Each spectrum checked as the library checks one (increasing wavelengths).
+        // The wavelengths checked as the library checks a spectrum's (finite, increasing);
+        // each row is then interpolated at the bands as `Spectrum::resample` does.
         Spectrum::new(wl.clone(), data[..b].to_vec()).or_raise()?;
         let w = XyzWeights::for_bands(Bands::VISIBLE_10NM, ill).or_raise()?;
         py.detach(|| {
             data.par_chunks(b)
                 .map(|s| {
-                    let sp = Spectrum::new(wl.clone(), s.to_vec()).expect("checked above");
-                    w.xyz(&sp.resample(w.wavelengths_nm()))
+                    let at: Vec<f64> = w
+                        .wavelengths_nm()
+                        .iter()
+                        .map(|&l| spectral::interp_linear(&wl, s, l))
+                        .collect();
+                    w.xyz(&at)
                 })
                 .collect()
         })

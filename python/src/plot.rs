@@ -76,11 +76,26 @@ fn sources(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Source>> {
         .collect()
 }
 
-fn draw(fig: &impl brdfkit::plot::Figure, path: Option<PathBuf>, size: (u32, u32)) -> PyResult<()> {
-    if let Some(p) = path {
-        render(fig, &p, size).or_raise()?;
-    }
-    Ok(())
+/// Computes a plot's data and, given a path, draws it there (PNG or SVG), all with the GIL
+/// released: what every plot function does around its own data.
+fn compute_and_draw<T, F>(
+    py: Python<'_>,
+    path: Option<PathBuf>,
+    size: (u32, u32),
+    compute: F,
+) -> PyResult<T>
+where
+    T: brdfkit::plot::Figure + Send,
+    F: FnOnce() -> brdfkit::Result<T> + Send,
+{
+    py.detach(|| {
+        let plot = compute()?;
+        if let Some(p) = &path {
+            render(&plot, p, size)?;
+        }
+        Ok(plot)
+    })
+    .or_raise()
 }
 
 fn lobe_dict<'py>(py: Python<'py>, plot: &LobePlot) -> PyResult<Bound<'py, PyDict>> {
@@ -151,15 +166,7 @@ fn plot_lobe<'py>(
         tolerance_deg: tolerance,
         title,
     };
-    let plot = py
-        .detach(|| -> brdfkit::Result<LobePlot> {
-            let plot = lobe_data(&src, &opts)?;
-            if let Some(p) = &path {
-                render(&plot, p, size)?;
-            }
-            Ok(plot)
-        })
-        .or_raise()?;
+    let plot = compute_and_draw(py, path, size, || lobe_data(&src, &opts))?;
     lobe_dict(py, &plot)
 }
 
@@ -200,8 +207,7 @@ fn plot_slice<'py>(
     };
     let b: &dyn Brdf = brdf.get().inner.as_ref();
     let label = brdfkit::plot::describe(b);
-    let plot = py.detach(|| slice_data(b, &label, &opts)).or_raise()?;
-    py.detach(|| draw_slice(&plot, path, size))?;
+    let plot = compute_and_draw(py, path, size, || slice_data(b, &label, &opts))?;
     let n = plot.theta_h_deg.len();
     let d = PyDict::new(py);
     d.set_item("title", &plot.title)?;
@@ -224,14 +230,6 @@ fn plot_slice<'py>(
     d.set_item("log", plot.log)?;
     d.set_item("channel", channel_name(plot.channel))?;
     Ok(d)
-}
-
-fn draw_slice(
-    plot: &brdfkit::plot::slice::SlicePlot,
-    path: Option<PathBuf>,
-    size: (u32, u32),
-) -> PyResult<()> {
-    draw(plot, path, size)
 }
 
 use numpy::PyArrayMethods;
@@ -275,15 +273,7 @@ fn plot_albedo<'py>(
     if let Some(t) = theta_o {
         opts.theta_o_deg = t;
     }
-    let plot = py
-        .detach(|| -> brdfkit::Result<_> {
-            let plot = albedo_data(&models, &opts)?;
-            if let Some(p) = &path {
-                render(&plot, p, size)?;
-            }
-            Ok(plot)
-        })
-        .or_raise()?;
+    let plot = compute_and_draw(py, path, size, || albedo_data(&models, &opts))?;
     let d = PyDict::new(py);
     d.set_item("title", &plot.title)?;
     d.set_item("samples", plot.samples)?;
@@ -349,15 +339,9 @@ fn plot_fit<'py>(
         Some(f) => f.display().to_string(),
         None => "samples".to_string(),
     };
-    let plot = py
-        .detach(|| -> brdfkit::Result<_> {
-            let plot = fit_plot(model, report.as_ref(), set, &label, &opts)?;
-            if let Some(p) = &path {
-                render(&plot, p, size)?;
-            }
-            Ok(plot)
-        })
-        .or_raise()?;
+    let plot = compute_and_draw(py, path, size, || {
+        fit_plot(model, report.as_ref(), set, &label, &opts)
+    })?;
     let d = PyDict::new(py);
     d.set_item("title", &plot.title)?;
     d.set_item("lobes", lobe_dict(py, &plot.lobes)?)?;
@@ -404,8 +388,7 @@ fn plot_cost<'py>(
         title,
         ..CostOptions::default()
     };
-    let plot = cost_from_json(&text, &what, &opts).or_raise()?;
-    py.detach(|| draw(&plot, path, size))?;
+    let plot = compute_and_draw(py, path, size, || cost_from_json(&text, &what, &opts))?;
     let d = PyDict::new(py);
     d.set_item("title", &plot.title)?;
     d.set_item(

@@ -1,7 +1,7 @@
 //! `SampleSet`: direction pairs with measured f_r, as NumPy arrays; reading, writing and
 //! `synth`.
 
-use crate::arrays::{common_len, rows_to_array, vec_to_array, Floats, Vec3s};
+use crate::arrays::{rows_to_array, vec_to_array, Floats, Vec3s};
 use crate::brdf::{parse_illuminant, PyBrdf};
 use crate::{arg_error, OrRaise};
 use brdfkit::data::convert::{write_set, ConvertOptions, Gamut};
@@ -141,7 +141,6 @@ impl PySampleSet {
                 let w = Floats::new("weight", w)?;
                 w.finite()?;
                 let v = w.vector()?;
-                common_len(&[("weight", v.len()), ("wi", n)])?;
                 if v.len() != n {
                     return Err(arg_error(format!(
                         "weight: has {} rows, wi has {n}",
