@@ -296,3 +296,18 @@ def test_readme_example_runs():
     lines = r.stdout.strip().splitlines()
     assert "1.1616" in lines[0], lines
     assert abs(float(lines[-1]) - 0.3) < 1e-3, lines
+
+
+def test_plot_fit_and_cost_return_their_data(tmp_path):
+    m = brdfkit.Model("ggx", alpha=0.25)
+    s = brdfkit.synth(m, pattern="inplane", count=20)
+    d = brdfkit.plot.fit(m, s, theta_i=[30.0], path=tmp_path / "fit.png")
+    r = d["residuals"]
+    # The model against its own noiseless samples: every log residual is 0.
+    assert r["used"] > 0 and abs(r["median"]) < 1e-12 and r["rms"] < 1e-12
+    assert (tmp_path / "fit.png").read_bytes()[:4] == b"\x89PNG"
+    rows = [{"cheap_ns_per_eval": 2.0, "max_rel_error": 1e-3, "choice": "a"},
+            {"cheap_ns_per_eval": 5.0, "max_rel_error": 1e-5, "choice": "b"},
+            {"cheap_ns_per_eval": 0.0, "max_rel_error": 1e-2, "choice": "a"}]
+    c = brdfkit.plot.cost(rows, path=tmp_path / "cost.svg")
+    assert list(c["x"]) == [2.0, 5.0] and c["dropped"] == 1 and c["groups"] == ["a", "b"]
