@@ -24,8 +24,8 @@
 //! |---|---|---|---|---|
 //! | `kd` | [0, 1] RGB | 0 | linear | diffuse reflectance `Rd` |
 //! | `ks` | [0, 10] RGB | 1 | linear | specular scale (1 in the paper) |
-//! | `nu` | [1, 1e4] | 20 | log | exponent along the tangent x |
-//! | `nv` | [1, 1e4] | 20 | log | exponent along the bitangent y |
+//! | `nu` | [1, 2e6] | 20 | log | exponent along the tangent x (2e6: see `N_MAX`) |
+//! | `nv` | [1, 2e6] | 20 | log | exponent along the bitangent y |
 //! | `f0` | [0, 1] | 0.05 | linear | specular reflectance at normal incidence `Rs` |
 //!
 //! Variant `isotropic`: one exponent `n` (nu = nv, range and default as above), what isotropic
@@ -36,7 +36,8 @@
 //! 1e4 including nu ≠ nv): the specular lobe alone with F = 1 (f0 = 1, the worst case) has
 //! max ρ = 0.9996 (nu = nv = 1e4, θo = 0; → 1 as n → ∞); the diffuse term alone (kd = 1,
 //! f0 = 0) 0.9687 (θo = 0); the coupled model kd = ks = 1 at most 0.992. This is a
-//! measurement on a grid, not a proof for every parameter; `check` re-measures it.
+//! measurement on a grid, not a proof for every parameter; `check` re-measures it over the
+//! whole range (0.999998 at nu = nv = 2e6, the end of the range).
 //!
 //! Sampling (the paper's half-vector sampler): `φh = atan2(√(nu+1) sin 2πu, √(nv+1) cos 2πu)`,
 //! `cos θh = u'^(1/(nu cos²φh + nv sin²φh + 1))`; density of h per solid angle
@@ -50,7 +51,7 @@
 //! Graphics Tools 5(2), 2000; C. Schlick, "An inexpensive BRDF model for physically-based
 //! rendering", CGF 1994.
 
-use super::blinn_phong::half_sum;
+use super::blinn_phong::{half_sum, N_MAX};
 use super::params::{ChoiceSpec, ParamSpec, Scale};
 use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
@@ -131,14 +132,14 @@ impl Lobe for AshikhminShirley {
             "specular reflectance at normal incidence (Schlick F0, the paper's Rs)",
         );
         if self.isotropic {
-            let n = ParamSpec::scalar("n", 1.0, 1e4, 20.0, Scale::Log, "exponent (nu = nv)");
+            let n = ParamSpec::scalar("n", 1.0, N_MAX, 20.0, Scale::Log, "exponent (nu = nv)");
             return vec![n, f0];
         }
         vec![
             ParamSpec::scalar(
                 "nu",
                 1.0,
-                1e4,
+                N_MAX,
                 20.0,
                 Scale::Log,
                 "exponent along the tangent x",
@@ -146,7 +147,7 @@ impl Lobe for AshikhminShirley {
             ParamSpec::scalar(
                 "nv",
                 1.0,
-                1e4,
+                N_MAX,
                 20.0,
                 Scale::Log,
                 "exponent along the bitangent y",
@@ -368,7 +369,14 @@ mod tests {
 
     #[test]
     fn hard_cases() {
-        for (nu, nv) in [(1.0, 1.0), (20.0, 20.0), (1e4, 1.0), (1e4, 1e4)] {
+        for (nu, nv) in [
+            (1.0, 1.0),
+            (20.0, 20.0),
+            (1e4, 1.0),
+            (1e4, 1e4),
+            (N_MAX, 1.0),
+            (N_MAX, N_MAX),
+        ] {
             for f0 in [0.0, 1.0] {
                 assert_hard_cases(
                     &model(nu, nv, f0, 1.0, 1.0),

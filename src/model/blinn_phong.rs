@@ -17,7 +17,7 @@
 //! |---|---|---|---|---|
 //! | `kd` | [0, 1] RGB | 0 | linear | diffuse albedo |
 //! | `ks` | [0, 10] RGB | 1 | linear | specular albedo at normal incidence (default form) |
-//! | `n` | [1, 1e5] | 20 | log | exponent; Ngan et al. 2005 fit 1.45–121 000 to MERL |
+//! | `n` | [1, 2e6] | 20 | log | exponent; Ngan et al. 2005 fit 1.45–121 000 to MERL; 2e6 matches α = 0.001 |
 //!
 //! Claims (measured in the tests with ks = 1 over θo to 89.9° and n = 1 … 1e4):
 //! - default: reciprocal (h is symmetric) and energy-conserving: ρ = 1 at θo = 0 and less
@@ -44,6 +44,10 @@ use crate::geometry::guard_cos;
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
+
+/// The largest exponent: as sharp as the microfacet models' sharpest lobe (α = 0.001,
+/// `n = 2/α² − 2 ≈ 2e6`), so that the sharpest measured highlights are in range.
+pub const N_MAX: f64 = 2e6;
 
 /// Which Blinn-Phong normalization.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -121,7 +125,7 @@ impl Lobe for BlinnPhong {
         vec![ParamSpec::scalar(
             "n",
             1.0,
-            1e5,
+            N_MAX,
             20.0,
             Scale::Log,
             "Blinn-Phong exponent of n·h",
@@ -278,7 +282,7 @@ mod tests {
 
     #[test]
     fn hard_cases() {
-        for n in [1.0, 20.0, 1e5] {
+        for n in [1.0, 20.0, 1e5, N_MAX] {
             for v in [
                 BlinnPhongVariant::Exact,
                 BlinnPhongVariant::Approx,

@@ -10,7 +10,8 @@
 //! a fibre leaves on the cone of directions at angle `π − θt_o` to it. `A(n)` is the albedo of
 //! the unnormalized lobe at normal incidence (and for any `wo ⟂ t`), so the normalized lobe
 //! reflects exactly `ks` there; A(1) = 8/3, A(10) = 1.41740, A(100) = 0.495171. It is
-//! computed with `lgamma` so that it stays finite for n up to 1e4.
+//! computed with `lgamma` so that it stays finite over the whole range (to 5e5, where the
+//! difference of the two `lgamma` values loses about 5e-11 of its relative accuracy).
 //!
 //! Variant `lecture`: the lecture's form without `1/A(n)`.
 //!
@@ -18,7 +19,7 @@
 //! |---|---|---|---|---|
 //! | `kd` | [0, 1] RGB | 0 | linear | diffuse albedo |
 //! | `ks` | [0, 10] RGB | 1 | linear | specular albedo (at normal incidence, default form) |
-//! | `n` | [1, 1e4] | 20 | log | exponent of the fibre lobe |
+//! | `n` | [1, 5e5] | 20 | log | exponent of the fibre lobe (5e5: see `N_MAX`) |
 //!
 //! Claims (measured in the tests with ks = 1, θo to 89.9°, φo = 0°, 45°, 90°, n = 1 … 1e4):
 //! - default: reciprocal (symmetric in wi, wo) and energy-conserving: ρ = 1 at θo = 0 and for
@@ -42,6 +43,7 @@
 //! Workshop, 1998; D. Banks, "Illumination in diverse codimensions", SIGGRAPH 1994.
 
 use super::params::{ChoiceSpec, ParamSpec, Scale};
+use super::phong::N_MAX;
 use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
@@ -132,7 +134,7 @@ impl Lobe for HeidrichSeidel {
         vec![ParamSpec::scalar(
             "n",
             1.0,
-            1e4,
+            N_MAX,
             20.0,
             Scale::Log,
             "exponent of the fibre lobe (fibres along the tangent x)",
@@ -213,7 +215,14 @@ mod tests {
         assert_rel(normalization(1.0), 8.0 / 3.0, 1e-12, "A(1)");
         assert_rel(normalization(10.0), 1.41740, 1e-5, "A(10)");
         assert_rel(normalization(100.0), 0.495171, 1e-5, "A(100)");
-        assert!(normalization(1e4).is_finite() && normalization(1e4) > 0.0);
+        // Large n: A(n) = 2√π Γ(x)/Γ(x + 1/2) with x = (n+3)/2, whose asymptotic series is
+        // x^(−1/2) (1 + 1/(8x) + 1/(128x²) + …); the lgamma difference keeps ~5e-11.
+        for n in [1e4, N_MAX] {
+            let x = 0.5 * (n + 3.0);
+            let asymptotic =
+                2.0 * PI.sqrt() / x.sqrt() * (1.0 + 1.0 / (8.0 * x) + 1.0 / (128.0 * x * x));
+            assert_rel(normalization(n), asymptotic, 1e-9, &format!("A({n})"));
+        }
         check_p123(
             &model(HeidrichSeidelVariant::Normalized, 20.0),
             [0.946291, 0.00195377, 0.563407],
@@ -283,7 +292,7 @@ mod tests {
 
     #[test]
     fn hard_cases() {
-        for n in [1.0, 20.0, 1e4] {
+        for n in [1.0, 20.0, 1e4, N_MAX] {
             for v in [
                 HeidrichSeidelVariant::Normalized,
                 HeidrichSeidelVariant::Lecture,

@@ -16,7 +16,7 @@
 //! | `ks` | [0, 10] RGB | 1 | linear | lobe scale |
 //! | `cxy` | [−1, 1] | −1 | linear | tangential weight (−1: specular, > 0: retro) |
 //! | `cz` | [0, 1] | 1 | linear | normal weight |
-//! | `n` | [1, 1e4] | 20 | log | lobe exponent |
+//! | `n` | [1, 5e5] | 20 | log | lobe exponent (5e5: see `N_MAX`) |
 //!
 //! Claims: reciprocal by construction (`wi·C wo = wo·C wi`). Energy-conserving over the
 //! whole range: with `m = |C wo| ≤ 1` (since `|cxy|, cz ≤ 1`), ρ(wo) = m^n N ∫ max(0, wi·u)^n
@@ -34,7 +34,7 @@
 //! "Experimental analysis of BRDF models", EGSR 2005.
 
 use super::params::{ChoiceSpec, ParamSpec, Scale};
-use super::phong::{cosine_power_pdf, sample_cosine_power};
+use super::phong::{cosine_power_pdf, sample_cosine_power, N_MAX};
 use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
@@ -93,7 +93,7 @@ impl Lobe for Lafortune {
                 "tangential lobe weight (-1 specular, > 0 retro-reflective)",
             ),
             ParamSpec::scalar("cz", 0.0, 1.0, 1.0, Scale::Linear, "normal lobe weight"),
-            ParamSpec::scalar("n", 1.0, 1e4, 20.0, Scale::Log, "lobe exponent"),
+            ParamSpec::scalar("n", 1.0, N_MAX, 20.0, Scale::Log, "lobe exponent"),
         ]
     }
 
@@ -251,7 +251,7 @@ mod tests {
     #[test]
     fn hard_cases() {
         for (cxy, cz) in [(-1.0, 1.0), (1.0, 0.0), (0.0, 0.0), (0.3, 1.0)] {
-            for n in [1.0, 1e4] {
+            for n in [1.0, 1e4, N_MAX] {
                 assert_hard_cases(&model(cxy, cz, n), &format!("lafortune ({cxy},{cz},{n})"));
             }
         }

@@ -11,7 +11,7 @@
 //! |---|---|---|---|---|
 //! | `kd` | [0, 1] RGB | 0 | linear | diffuse albedo |
 //! | `ks` | [0, 10] RGB | 1 | linear | specular albedo (at normal incidence, default form) |
-//! | `n` | [1, 1e5] | 20 | log | Phong exponent (sharpness) |
+//! | `n` | [1, 5e5] | 20 | log | Phong exponent (sharpness; 5e5 matches α = 0.001, see `N_MAX`) |
 //!
 //! Claims:
 //! - default: reciprocal (`r(wi)·wo = wi·r(wo)`, symmetric) and energy-conserving: the
@@ -41,6 +41,11 @@ use crate::geometry::{guard_cos, mirror, orthonormal_basis};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
+
+/// The largest exponent: a mirror lobe as sharp as the microfacet models' sharpest (α = 0.001,
+/// Blinn-Phong's `n = 2/α² − 2 ≈ 2e6` in θh); near its peak a lobe around the mirror direction
+/// falls with the angle `2θh`, so the same width takes a quarter of the exponent.
+pub const N_MAX: f64 = 5e5;
 
 /// Which Phong form.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -104,7 +109,7 @@ impl Lobe for Phong {
         vec![ParamSpec::scalar(
             "n",
             1.0,
-            1e5,
+            N_MAX,
             20.0,
             Scale::Log,
             "Phong exponent: lobe sharpness around the mirror direction",
@@ -485,7 +490,7 @@ mod tests {
 
     #[test]
     fn hard_cases() {
-        for n in [1.0, 20.0, 1e5] {
+        for n in [1.0, 20.0, 1e5, N_MAX] {
             for v in [PhongVariant::Modified, PhongVariant::Lecture] {
                 let m = model(v, n);
                 assert_hard_cases(&m, &format!("phong {v:?} n={n}"));
