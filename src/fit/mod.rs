@@ -978,6 +978,48 @@ mod tests {
     }
 
     #[test]
+    fn a_default_start_on_its_bounds_still_moves() {
+        // Lafortune's defaults, cxy = −1 and cz = 1, are the ends of their ranges. From that
+        // one start, on noiseless data of a lobe tilted off the mirror direction, the fit must
+        // find the lobe: its axis (the ratio cz / −cxy; the scale of C trades against ks)
+        // and its exponent. Started on the bounds themselves it stayed at the defaults.
+        let kv = registry::parse_kv(&[
+            "cxy=-1".to_string(),
+            "cz=0.8".to_string(),
+            "n=200".to_string(),
+            "kd=0.1".to_string(),
+            "ks=0.8".to_string(),
+        ])
+        .unwrap();
+        let truth = registry::build("lafortune", None, &kv).unwrap();
+        let set = synth(truth.as_ref(), 4000, 0.0, 7);
+        let start = registry::build_default("lafortune", None).unwrap();
+        let opts = FitOptions {
+            starts: 1,
+            ..FitOptions::default()
+        };
+        let r = fit(start.as_ref(), &set, &opts, None).unwrap();
+        let p = |k: &str| r.params[k].as_f64().unwrap();
+        let ratio = p("cz") / -p("cxy");
+        assert!((ratio / 0.8 - 1.0).abs() < 1e-4, "cz/-cxy = {ratio}: {r:?}");
+        assert!((p("n") / 200.0 - 1.0).abs() < 1e-4, "n = {}: {r:?}", p("n"));
+    }
+
+    #[test]
+    fn starts_keep_off_the_bounds_and_other_values_stay() {
+        let f = problem::FreeSlot {
+            slot: 0,
+            lo: -1.0,
+            hi: 1.0,
+            scale: crate::model::params::Scale::Linear,
+        };
+        let inside = -1.0 + 2.0 * problem::START_INSIDE;
+        assert!((f.to_natural(f.to_unconstrained_start(-1.0)) - inside).abs() < 1e-12);
+        assert!((f.to_natural(f.to_unconstrained_start(1.0)) + inside).abs() < 1e-12);
+        assert!((f.to_natural(f.to_unconstrained_start(0.3)) - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
     fn transforms_stay_in_range_and_invert() {
         use crate::model::params::Scale;
         for scale in [Scale::Linear, Scale::Log] {

@@ -28,6 +28,10 @@ use crate::data::SampleSet;
 use crate::error::{Error, Result};
 use crate::model::params::{ParamKind, Scale};
 use crate::{Brdf, Rgb};
+
+/// The least fraction of a range (in the parameter's scale) between a starting value and
+/// either bound (`Free::to_unconstrained_start`).
+pub const START_INSIDE: f64 = 0.005;
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -347,12 +351,27 @@ impl FreeSlot {
     /// Unconstrained coordinate of a natural value (pulled a hair inside the range).
     #[must_use]
     pub fn to_unconstrained(&self, x: f64) -> f64 {
+        self.logit_within(x, 1e-9)
+    }
+
+    /// Unconstrained coordinate of a starting value, at least `START_INSIDE` of the range
+    /// inside either bound. The logistic map's slope at the fraction `t` of the range is
+    /// `t (1 − t)`: a start on a bound (held 1e-9 inside by `to_unconstrained`) cannot move,
+    /// and Levenberg-Marquardt then found no decreasing step for the other parameters either
+    /// (lafortune's defaults `cxy = −1`, `cz = 1` froze its exponent at 20 on sharp MERL
+    /// metals: loss 6233 against 470 from 0.5 % inside).
+    #[must_use]
+    pub fn to_unconstrained_start(&self, x: f64) -> f64 {
+        self.logit_within(x, START_INSIDE)
+    }
+
+    fn logit_within(&self, x: f64, margin: f64) -> f64 {
         let t = match self.scale {
             Scale::Linear => (x - self.lo) / (self.hi - self.lo),
             Scale::Log => (x.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln()),
         };
         let t = if t.is_finite() {
-            t.clamp(1e-9, 1.0 - 1e-9)
+            t.clamp(margin, 1.0 - margin)
         } else {
             0.5
         };
@@ -470,12 +489,13 @@ impl<'a> Problem<'a> {
         Ok(m)
     }
 
-    /// The unconstrained coordinates of the template's current parameters.
+    /// The unconstrained coordinates of the template's current parameters, the first start
+    /// (`START_INSIDE` of the range inside a bound at least).
     pub fn z_of_template(&self) -> Vec<f64> {
         let p = self.template.params();
         self.free
             .iter()
-            .map(|f| f.to_unconstrained(p[f.slot]))
+            .map(|f| f.to_unconstrained_start(p[f.slot]))
             .collect()
     }
 
