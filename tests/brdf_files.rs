@@ -5,7 +5,9 @@
 
 mod common;
 
-use brdfkit::export::brdf::{brdf_file_for_model, parse_brdf_file, shader_glsl, ExplorerParam};
+use brdfkit::export::brdf::{
+    brdf_file_for_model, parse_brdf_file, shader_glsl, shader_glsl_es, ExplorerParam,
+};
 use brdfkit::model::params::ParamKind;
 use brdfkit::registry;
 use common::{brdfkit, expect_usage_error};
@@ -270,6 +272,42 @@ fn every_shader_compiles_as_glsl_410_and_450() {
             }
         }
     }
+}
+
+/// The GLSL ES 3.00 form (`brdfkit view`'s WebGL2 sphere and lobe) in a fragment shader of
+/// the form the page writes.
+fn es_harness(source: &str) -> String {
+    format!(
+        "#version 300 es\nprecision highp float;\nprecision highp int;\n{source}\n\
+         in vec3 v_l;\nin vec3 v_v;\nout vec4 frag_color;\nvoid main()\n{{\n    \
+         vec3 f = BRDF(normalize(v_l), normalize(v_v), vec3(0.0, 0.0, 1.0), \
+         vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0));\n    frag_color = vec4(f, 1.0);\n}}\n"
+    )
+}
+
+#[test]
+fn every_shader_compiles_as_glsl_es_300() {
+    let dir = common::temp_dir();
+    for name in registry::names() {
+        let model = registry::build_default(name, None).unwrap();
+        let es = shader_glsl_es(model.as_ref()).unwrap();
+        let code = es
+            .source
+            .lines()
+            .map(|l| l.split("//").next().unwrap_or(""));
+        assert!(
+            !code.clone().any(|l| l.contains("double")),
+            "{name}: double in its ES form"
+        );
+        if let Err(e) = compile(dir.path(), &format!("{name}-es"), &es_harness(&es.source)) {
+            panic!("{name}: the ES form does not compile as GLSL ES 3.00:\n{e}");
+        }
+    }
+    // The desktop form of a shader with double does not: the ES form is needed.
+    let text = read(&brdfs_dir().join("phong.brdf"));
+    let desktop = harness("300 es\nprecision highp float;", &text);
+    let err = compile(dir.path(), "phong-desktop-as-es", &desktop).unwrap_err();
+    assert!(err.contains("double"), "{err}");
 }
 
 #[test]

@@ -185,10 +185,9 @@ fn num(x: f64) -> String {
     format!("{x}")
 }
 
-/// The `.brdf` file of a model instance: its current parameter values become the defaults,
-/// the ranges are its specs'. `origin` is one comment line saying where the values came
-/// from. Refuses a non-default variant or choice, naming it.
-pub fn brdf_file(model: &dyn Brdf, origin: &str) -> Result<String> {
+/// Refuses a model instance the shaders do not implement (a non-default variant or choice),
+/// naming it; otherwise the comment lines that say which choices the shader fixes.
+fn explorer_form(model: &dyn Brdf) -> Result<Vec<String>> {
     let info = model.info();
     let name = info.name;
     if let Some(v) = info.variant {
@@ -230,6 +229,119 @@ pub fn brdf_file(model: &dyn Brdf, origin: &str) -> Result<String> {
                 .join(", ")
         ));
     }
+    Ok(fixed)
+}
+
+/// The one helper of the shaders that needs desktop GLSL (`double`, GLSL 4.00), exactly as
+/// `pow1m.glsl` writes it.
+const UNIT_DEFECT_DOUBLE: &str = "float bk_unit_defect(vec3 w)
+{
+    double x = double(w.x);
+    double y = double(w.y);
+    double z = double(w.z);
+    return float(double(1.0) - (x * x + y * y + z * z));
+}";
+
+/// Its GLSL ES 3.00 form (no `double`): each square as an exact float32 pair (Dekker's
+/// product, Veltkamp split by 4097), subtracted from 1 with error-free sums (Knuth's
+/// TwoSum) and the rounding errors added back at the end. It matches the double form to a
+/// few 1e-15 where the compiler keeps float32 arithmetic as written; WebGL does not promise
+/// that (a compiler may fuse or reorder), and then it is `1 - dot(w, w)` to a few float32
+/// roundings, a relative error of `n * 1.2e-7` in `(1 - d)^n`.
+const UNIT_DEFECT_ES: &str = "void bk_square_exact(float a, out float hi, out float lo)
+{
+    float c = 4097.0 * a;
+    float ah = c - (c - a);
+    float al = a - ah;
+    hi = a * a;
+    lo = ((ah * ah - hi) + 2.0 * ah * al) + al * al;
+}
+
+// s = a + b rounded, e its rounding error (exactly a + b = s + e).
+void bk_two_sum(float a, float b, out float s, out float e)
+{
+    s = a + b;
+    float bb = s - a;
+    e = (a - (s - bb)) + (b - bb);
+}
+
+float bk_unit_defect(vec3 w)
+{
+    float hx, lx, hy, ly, hz, lz, s, e1, e2, e3;
+    bk_square_exact(w.x, hx, lx);
+    bk_square_exact(w.y, hy, ly);
+    bk_square_exact(w.z, hz, lz);
+    bk_two_sum(1.0, -hz, s, e1);
+    bk_two_sum(s, -hx, s, e2);
+    bk_two_sum(s, -hy, s, e3);
+    return s + (((e1 + e2) + e3) - ((lx + ly) + lz));
+}";
+
+/// A model's shader for WebGL2 (GLSL ES 3.00), with its uniforms: what `brdfkit view`
+/// compiles into the lit sphere and the 3D lobe.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EsShader {
+    /// The model's name (the default variant).
+    pub model: &'static str,
+    /// `uniform` declarations of the parameters (`float` or `vec3`, named as in the specs),
+    /// then [`shader_glsl`] with [`UNIT_DEFECT_DOUBLE`] replaced by its ES 3.00 form. No
+    /// `#version` line: the page puts it and its own `main` around this.
+    pub source: String,
+    /// The parameters as uniforms: name and GLSL type, in spec order.
+    pub uniforms: Vec<(&'static str, &'static str)>,
+}
+
+/// The GLSL ES 3.00 form of a model instance's shader: the same `BRDF` body as its `.brdf`
+/// file (one text, `shader_glsl`), the parameters as uniforms. Refuses what [`brdf_file`]
+/// refuses (a model without a shader, a non-default variant or choice).
+pub fn shader_glsl_es(model: &dyn Brdf) -> Result<EsShader> {
+    explorer_form(model)?;
+    let name = registry::entry(model.info().name)?.name;
+    let glsl = shader_glsl(name)?;
+    let body = if glsl.contains("double") {
+        if !glsl.contains(UNIT_DEFECT_DOUBLE) {
+            return Err(Error::argument(
+                "model",
+                format!("{name}: its shader uses double outside bk_unit_defect; no ES 3.00 form"),
+            ));
+        }
+        glsl.replace(UNIT_DEFECT_DOUBLE, UNIT_DEFECT_ES)
+    } else {
+        glsl
+    };
+    let uniforms: Vec<(&'static str, &'static str)> = model
+        .param_specs()
+        .iter()
+        .map(|s| {
+            (
+                s.name,
+                match s.kind {
+                    ParamKind::Scalar => "float",
+                    ParamKind::Rgb => "vec3",
+                },
+            )
+        })
+        .collect();
+    let mut source = String::new();
+    for (n, t) in &uniforms {
+        source.push_str(&format!("uniform {t} {n};\n"));
+    }
+    source.push('\n');
+    source.push_str(&body);
+    Ok(EsShader {
+        model: name,
+        source,
+        uniforms,
+    })
+}
+
+/// The `.brdf` file of a model instance: its current parameter values become the defaults,
+/// the ranges are its specs'. `origin` is one comment line saying where the values came
+/// from. Refuses a non-default variant or choice, naming it.
+pub fn brdf_file(model: &dyn Brdf, origin: &str) -> Result<String> {
+    let name = model.info().name;
+    let entry = registry::entry(name)?;
+    let fixed = explorer_form(model)?;
     let glsl = shader_glsl(name)?;
 
     let mut out = String::from("analytic\n\n");
