@@ -107,6 +107,27 @@ fn serves_the_page_survives_bad_requests_and_stops_on_ctrl_c() {
     // Garbage, a truncated request line, a body over the limit (declared and sent), a
     // declared length with no body, a huge header, an unknown method: each gets an answer
     // or a closed connection, never a dead server.
+    // A connection that sends nothing is closed without an answer (a browser's spare
+    // connection must not be handed a response before its request).
+    assert_eq!(
+        v.raw(b""),
+        "",
+        "an answer to a connection that sent nothing"
+    );
+    // The WebGL views' routes over the socket, and a bad request to each.
+    let shader = v.post(
+        "/api/shader",
+        r#"{"brdf": {"model": "ggx", "variant": "default"}}"#,
+    );
+    assert_eq!(status_of(&shader), 200, "{shader}");
+    assert!(shader.contains("uniform float alpha_x;"), "{shader}");
+    let bad = v.post(
+        "/api/shader",
+        r#"{"brdf": {"model": "ggx", "params": {"alpha_x": 9}}}"#,
+    );
+    assert_eq!(status_of(&bad), 400, "{bad}");
+    assert_eq!(status_of(&v.get("/api/dfg?model=ggx&size=8")), 200);
+    assert_eq!(status_of(&v.get("/api/dfg?size=9999")), 400);
     let big = "x".repeat(200_000);
     let cases: Vec<(Vec<u8>, Option<u16>)> = vec![
         (b"\x00\x01\x02 garbage\r\n\r\n".to_vec(), Some(400)),

@@ -229,6 +229,7 @@ impl App {
             ("GET", "/api/models") => models(),
             ("GET", "/api/initial") => self.initial(),
             ("GET", "/api/fit") => self.fit_status(query),
+            ("GET", "/api/dfg") => dfg(query),
             ("POST", route) => match serde_json::from_slice::<Value>(&req.body) {
                 Err(e) => Err(bad(format!("request body: not JSON: {e}"))),
                 Ok(body) if !body.is_object() => Err(bad("request body: expected a JSON object")),
@@ -240,6 +241,7 @@ impl App {
                     "/api/points" => self.points(&body),
                     "/api/fit" => self.start_fit(&body),
                     "/api/export" => self.export(&body),
+                    "/api/shader" => self.shader(&body),
                     _ => Err(Fail(404, format!("{}: no such route", excerpt(route)))),
                 },
             },
@@ -651,6 +653,84 @@ impl App {
             ))),
         }
     }
+}
+
+impl App {
+    /// The GLSL ES 3.00 shader of an analytic model (the `brdfs/` body, parameters as
+    /// uniforms). A measured file, a non-default variant or choice has none: the answer says
+    /// why (`available: false`), a bad descriptor is a 400.
+    fn shader(&self, body: &Value) -> Out {
+        let d = body.get("brdf").ok_or_else(|| bad("brdf: missing"))?;
+        if d.get("file").is_some() {
+            return Ok(Response::json(&json!({
+                "available": false,
+                "reason": "a measured file is not drawn on the GPU (no shader)",
+            })));
+        }
+        let model = build_descriptor(d)?;
+        Ok(Response::json(
+            &match crate::export::brdf::shader_glsl_es(model.as_ref()) {
+                Ok(sh) => json!({
+                    "available": true,
+                    "model": sh.model,
+                    "source": sh.source,
+                    "uniforms": sh.uniforms.iter().map(|(n, t)| json!({"name": n, "type": t})).collect::<Vec<_>>(),
+                }),
+                Err(e) => json!({ "available": false, "reason": e.to_string() }),
+            },
+        ))
+    }
+}
+
+/// The split-sum DFG table for the page's environment lighting: `?model=ggx|beckmann&size=N`
+/// (N in [4, 64], 256 Hammersley samples per texel), texels row-major, row 0 the smoothest.
+fn dfg(query: &str) -> Out {
+    let mut model = "ggx";
+    let mut size = 32usize;
+    for kv in query.split('&').filter(|kv| !kv.is_empty()) {
+        match kv.split_once('=') {
+            Some(("model", v)) => model = v,
+            Some(("size", v)) => {
+                size = v
+                    .parse()
+                    .ok()
+                    .filter(|n| (4..=64).contains(n))
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "size: expected a whole number in [4, 64], got '{}'",
+                            excerpt(v)
+                        ))
+                    })?;
+            }
+            _ => {
+                return Err(bad(format!(
+                    "{}: unknown query field; expected model=ggx|beckmann and size=N",
+                    excerpt(kv)
+                )))
+            }
+        }
+    }
+    let ndf = match crate::microfacet::Ndf::from_name(model) {
+        Some(n @ (crate::microfacet::Ndf::Ggx | crate::microfacet::Ndf::Beckmann)) => n,
+        _ => {
+            return Err(bad(format!(
+                "model: got '{}', expected ggx or beckmann",
+                excerpt(model)
+            )))
+        }
+    };
+    let settings = crate::lut::dfg::DfgSettings {
+        ndf,
+        width: size,
+        height: size,
+        samples: 256,
+        multiscatter: false,
+    };
+    let lut = crate::lut::dfg::bake_dfg_lut(&settings, &crate::lut::no_progress)?;
+    Ok(Response::json(&json!({
+        "model": ndf.name(), "width": lut.width, "height": lut.height, "channels": lut.channels,
+        "samples": settings.samples, "data": lut.data,
+    })))
 }
 
 /// A model built for one request, or a measured file read before.

@@ -91,7 +91,14 @@ fn serve_connection(app: &App, mut stream: TcpStream) {
     let _ = stream.set_write_timeout(Some(IO_TIMEOUT));
     let response = match read_request(&mut stream) {
         Ok(req) => app.handle(&req),
-        Err(r) => {
+        // A connection that never sent a byte (a browser's spare connection, idle until the
+        // timeout, or closed) is closed without an answer: a browser that sends its request
+        // on it just then would take an answer written before the request for its own.
+        Err(None) => {
+            let _ = stream.shutdown(std::net::Shutdown::Both);
+            return;
+        }
+        Err(Some(r)) => {
             let _ = write_response(&mut stream, &r);
             // Closing with unread bytes resets the connection, which can destroy the answer
             // before the client reads it: drain a bounded amount first.
@@ -113,8 +120,17 @@ fn serve_connection(app: &App, mut stream: TcpStream) {
 }
 
 /// Reads one request: the head (up to [`MAX_HEAD`]), then a body of at most [`MAX_BODY`]
-/// bytes; anything else is the error response to send.
-fn read_request(stream: &mut TcpStream) -> std::result::Result<Request, Response> {
+/// bytes; anything else is the error response to send, or `None` when not one byte arrived
+/// (the connection closed, or stayed idle until the timeout).
+fn read_request(stream: &mut TcpStream) -> std::result::Result<Request, Option<Response>> {
+    match stream.peek(&mut [0u8; 1]) {
+        Ok(n) if n > 0 => read_head_and_body(stream).map_err(Some),
+        _ => Err(None),
+    }
+}
+
+/// [`read_request`] once a first byte is there.
+fn read_head_and_body(stream: &mut TcpStream) -> std::result::Result<Request, Response> {
     let mut buf = Vec::with_capacity(4096);
     let mut chunk = [0u8; 4096];
     loop {

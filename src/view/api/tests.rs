@@ -269,6 +269,29 @@ fn bad_requests_get_one_line_4xx_errors() {
         (Request::get("/etc/passwd"), 404, "no such page"),
         (Request::get("/api/fit?job=99"), 404, "job 99"),
         (Request::get("/api/fit"), 400, "job"),
+        (Request::post("/api/shader", &json!({})), 400, "brdf"),
+        (
+            Request::post(
+                "/api/shader",
+                &json!({"brdf": ggx(json!({"alpha_x": 7.0}))}),
+            ),
+            400,
+            "alpha_x",
+        ),
+        (
+            Request::get("/api/dfg?model=gaussian"),
+            400,
+            "ggx or beckmann",
+        ),
+        (Request::get("/api/dfg?size=1000"), 400, "size"),
+        (Request::get("/api/dfg?size=x"), 400, "size"),
+        (
+            Request::get("/api/dfg?colour=red"),
+            400,
+            "unknown query field",
+        ),
+        (Request::post("/api/dfg", &json!({})), 404, "route"),
+        (Request::get("/api/shader"), 405, "method"),
     ];
     for (req, status, word) in cases {
         let (s, m) = refused(&app, &req);
@@ -480,4 +503,112 @@ fn fit_files_load_with_their_values_and_specs_start_the_page() {
             .to_string();
         assert!(!e.contains('\n'), "{e}");
     }
+}
+
+#[test]
+fn the_shader_route_gives_the_es_form_of_the_brdfs_body() {
+    let dir = tempfile::tempdir().unwrap();
+    let app = app_in(dir.path(), &[]);
+    let v = ok(
+        &app,
+        &Request::post(
+            "/api/shader",
+            &json!({"brdf": ggx(json!({"alpha_x": 0.2}))}),
+        ),
+    );
+    assert_eq!(v["available"], true);
+    assert_eq!(v["model"], "ggx");
+    let source = v["source"].as_str().unwrap();
+    // The body of brdfs/ggx.brdf, verbatim, after the uniforms of its parameters.
+    let body = crate::export::brdf::shader_glsl("ggx").unwrap();
+    assert!(source.ends_with(&body), "{source}");
+    for u in [
+        "uniform vec3 kd;",
+        "uniform vec3 ks;",
+        "uniform float alpha_x;",
+        "uniform float alpha_y;",
+    ] {
+        assert!(source.contains(u), "{u}");
+    }
+    let names: Vec<&str> = v["uniforms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|u| u["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["kd", "ks", "alpha_x", "alpha_y"]);
+    // Phong's body needs double on the desktop; its ES form has none.
+    let phong = json!({"model": "phong", "variant": "default"});
+    let v = ok(
+        &app,
+        &Request::post("/api/shader", &json!({ "brdf": phong })),
+    );
+    let source = v["source"].as_str().unwrap();
+    let code: Vec<&str> = source
+        .lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect();
+    assert!(
+        !code.iter().any(|l| l.contains("double")) && source.contains("bk_two_sum"),
+        "{source}"
+    );
+    // What has no shader says why, with 200: another variant, another choice, a measured file.
+    for d in [
+        json!({"model": "ggx", "variant": "isotropic"}),
+        json!({"model": "ggx", "variant": "default", "choices": {"fresnel": "schlick"}}),
+    ] {
+        let v = ok(&app, &Request::post("/api/shader", &json!({ "brdf": d })));
+        assert_eq!(v["available"], false, "{d}");
+        assert!(v["reason"].as_str().unwrap().contains("only"), "{v}");
+    }
+    let file = samples_file(dir.path(), "m.json");
+    let app = app_in(dir.path(), &[file.display().to_string()]);
+    let v = ok(
+        &app,
+        &Request::post(
+            "/api/shader",
+            &json!({"brdf": {"file": file.display().to_string()}}),
+        ),
+    );
+    assert_eq!(v["available"], false);
+}
+
+#[test]
+fn the_dfg_route_is_the_baked_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let app = app_in(dir.path(), &[]);
+    let v = ok(&app, &Request::get("/api/dfg?model=ggx&size=8"));
+    assert_eq!(
+        (
+            v["width"].as_u64(),
+            v["height"].as_u64(),
+            v["channels"].as_u64()
+        ),
+        (Some(8), Some(8), Some(2))
+    );
+    let data: Vec<f64> = v["data"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(data.len(), 8 * 8 * 2);
+    // Texel (i, j) is (scale, bias) at mu = (i + 0.5)/8, r = (j + 0.5)/8 (row 0 the smoothest).
+    for (i, j) in [(0, 0), (3, 5), (7, 7)] {
+        let (a, b) = crate::lut::dfg::dfg_at(
+            crate::microfacet::Ndf::Ggx,
+            (i as f64 + 0.5) / 8.0,
+            (j as f64 + 0.5) / 8.0,
+            256,
+        )
+        .unwrap();
+        let k = (j * 8 + i) * 2;
+        assert!(
+            (data[k] - a).abs() < 1e-6 && (data[k + 1] - b).abs() < 1e-6,
+            "({i}, {j})"
+        );
+    }
+    let beckmann = ok(&app, &Request::get("/api/dfg?model=beckmann&size=8"));
+    assert_eq!(beckmann["model"], "beckmann");
+    assert_ne!(beckmann["data"], v["data"]);
 }
