@@ -9,8 +9,9 @@ const state = {
   brdfs: [],            // {id, colour, visible, desc, polar, points, albedo}
   selected: null,       // id of the BRDF whose slice is shown
   thetaI: 30, phiI: 0, radial: "linear", quantity: "fr",
+  thetaL: 30, phiL: 45, irradiance: 3.14159, env: false, sphere: null,
   nextId: 1, seq: 0, running: false, dirty: false,
-  redraws: 0, lastRedrawMs: null, pendingSince: null, redrawTimes: [], slice: null,
+  redraws: 0, lastRedrawMs: null, pendingSince: null, redrawTimes: [], redrawPhases: [], slice: null,
 };
 
 const $ = (id) => document.getElementById(id);
@@ -234,6 +235,10 @@ async function redraw() {
   state.running = true;
   state.dirty = false;
   const t0 = state.pendingSince === null ? performance.now() : state.pendingSince;
+  // Where the time went (ms from t0): the frame started, the server answered, the 2D views,
+  // the sphere and the lobe issued, the GPU done.
+  const phase = {}, mark = (k) => { phase[k] = performance.now() - t0; };
+  mark("frame");
   state.pendingSince = null;
   const seq = ++state.seq;
   const shown = state.brdfs.filter((b) => b.visible);
@@ -248,8 +253,12 @@ async function redraw() {
       ]);
       return { b, polar, albedo, points };
     });
+    // The sphere needs no answer from the server (its shader is cached after the first
+    // draw): its GPU work runs while the server evaluates the curves.
+    const sphereJob = drawSphere(sel);
     const sliceJob = sel ? api("/api/slice", { brdf: apiBrdf(sel) }).then((s) => ({ ...s, colour: sel.colour })) : Promise.resolve(null);
     const [results, slice] = await Promise.all([Promise.all(jobs), sliceJob]);
+    mark("server");
     for (const r of results) {
       r.b.polar = r.polar; r.b.albedo = r.albedo; r.b.points = r.points;
       // A fit keeps saying so after its sliders move.
@@ -259,6 +268,13 @@ async function redraw() {
     drawPolar(shown);
     drawSlice(slice);
     drawAlbedo(shown);
+    mark("views2d");
+    $("sphere-label").textContent = await sphereJob;
+    $("lobe3d-label").textContent = await drawLobe3d(sel);
+    mark("gpu_issued");
+    // The redraw ends when the GPU has drawn both (a one-pixel read waits for it).
+    for (const ctx of [gpu.sphere, gpu.lobe]) if (ctx) sync(ctx.gl);
+    mark("gpu_done");
     for (const li of document.querySelectorAll("#brdfs > li")) {
       const b = state.brdfs.find((x) => String(x.id) === li.dataset.id);
       if (b) li.querySelector(".label").textContent = b.desc.label || b.desc.model;
@@ -271,6 +287,7 @@ async function redraw() {
   const ms = performance.now() - t0;
   state.lastRedrawMs = ms;
   state.redrawTimes.push(ms);
+  state.redrawPhases.push(phase);
   state.redraws = seq;
   $("timing").textContent = `redrawn in ${ms.toFixed(1)} ms`;
   state.running = false;
@@ -418,6 +435,462 @@ function drawAlbedo(shown) {
   }
 }
 
+// ---------- the GPU views: the lit sphere and the 3D lobe (WebGL2) ----------
+//
+// Both compile the model's own shader: POST /api/shader returns the GLSL ES 3.00 form of its
+// brdfs/ body (`vec3 BRDF(L, V, N, X, Y)`, the parameters as uniforms), and the page adds a
+// `main`. Measured files, other variants and other choices have no shader and are not drawn.
+
+const LUMINANCE = "vec3(0.2126, 0.7152, 0.0722)";
+const gpu = { sphere: null, lobe: null, shaders: new Map(), env: null, orbitFrame: false, orbit: { yaw: -0.9, pitch: 0.45 } };
+
+function glOf(id) {
+  const c = $(id);
+  const gl = c.getContext("webgl2", { preserveDrawingBuffer: true, antialias: false, premultipliedAlpha: false });
+  if (!gl) throw new Error(`${id}: WebGL2 is not available in this browser`);
+  return { gl, canvas: c, programs: new Map() };
+}
+
+function compile(gl, type, text) {
+  const s = gl.createShader(type);
+  gl.shaderSource(s, text);
+  gl.compileShader(s);
+  if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) {
+    const log = gl.getShaderInfoLog(s);
+    gl.deleteShader(s);
+    throw new Error(`shader compile: ${log}`);
+  }
+  return s;
+}
+
+function link(gl, vs, fs) {
+  const p = gl.createProgram();
+  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, vs));
+  gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, fs));
+  gl.linkProgram(p);
+  if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(`shader link: ${gl.getProgramInfoLog(p)}`);
+  return p;
+}
+
+// The shader of a BRDF (cached by model, variant and choices): {available, source, uniforms} or {available: false, reason}.
+async function shaderOf(b) {
+  const d = apiBrdf(b);
+  const key = JSON.stringify([d.model, d.variant, d.choices, d.file]);
+  if (!gpu.shaders.has(key)) gpu.shaders.set(key, await api("/api/shader", { brdf: { ...d, report: undefined } }));
+  return { key, ...gpu.shaders.get(key) };
+}
+
+function setParams(gl, prog, sh, params) {
+  for (const u of sh.uniforms) {
+    const loc = gl.getUniformLocation(prog, u.name);
+    if (loc === null) continue; // unused by this body
+    const v = params[u.name];
+    if (u.type === "vec3") gl.uniform3f(loc, v[0], v[1], v[2]); else gl.uniform1f(loc, v);
+  }
+}
+
+const FULLSCREEN_VS = `#version 300 es
+in vec2 bkv_pos;
+void main() { gl_Position = vec4(bkv_pos, 0.0, 1.0); }
+`;
+
+// The sphere: orthographic, unit radius filling the canvas, the viewer along +z (V = (0, 0, 1)),
+// y up. At the pixel centre p in [-1, 1]^2: N = (p, sqrt(1 - |p|^2)), tangent X = normalize(N.z, 0,
+// -N.x) (around the vertical axis), Y = N x X. Output: sRGB of clamp(E f_r(L, V) cos θL [+ IBL]).
+function sphereFragment(sh) {
+  return `#version 300 es
+precision highp float;
+precision highp int;
+precision highp sampler2DArray;
+${sh.source}
+uniform vec2 bkv_size;
+uniform vec3 bkv_light;
+uniform float bkv_irradiance;
+uniform int bkv_env;
+uniform float bkv_rough;
+uniform vec3 bkv_spec;
+uniform vec3 bkv_f0;
+uniform vec3 bkv_diff;
+uniform sampler2D bkv_dfg;
+uniform sampler2DArray bkv_envmap;
+uniform float bkv_levels;
+out vec4 bkv_out;
+float bkv_srgb(float c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055; }
+vec2 bkv_equirect(vec3 d) { return vec2(atan(d.x, -d.z) / (2.0 * BK_PI) + 0.5, acos(clamp(d.y, -1.0, 1.0)) / BK_PI); }
+vec3 bkv_envlevel(vec3 d, float level) {
+  vec2 uv = bkv_equirect(d);
+  float l0 = floor(level), l1 = min(l0 + 1.0, bkv_levels - 1.0);
+  return mix(texture(bkv_envmap, vec3(uv, l0)).rgb, texture(bkv_envmap, vec3(uv, l1)).rgb, level - l0);
+}
+void main() {
+  vec2 p = 2.0 * gl_FragCoord.xy / bkv_size - 1.0;
+  float r2 = dot(p, p);
+  if (r2 >= 1.0) { bkv_out = vec4(1.0); return; }
+  vec3 N = vec3(p, sqrt(1.0 - r2));
+  vec3 X = normalize(vec3(N.z, 0.0, -N.x));
+  vec3 Y = cross(N, X);
+  vec3 V = vec3(0.0, 0.0, 1.0);
+  vec3 c = BRDF(bkv_light, V, N, X, Y) * (max(dot(N, bkv_light), 0.0) * bkv_irradiance);
+  if (bkv_env == 1) {
+    // Split sum: prefiltered radiance at the mirror direction times (F0 A + B) from the DFG
+    // table, plus the diffuse albedo times the cosine-weighted environment (last layer).
+    float mu = max(N.z, 1e-4);
+    vec2 ab = texture(bkv_dfg, vec2(mu, bkv_rough)).rg;
+    vec3 R = reflect(-V, N);
+    vec3 spec = bkv_envlevel(R, bkv_rough * (bkv_levels - 2.0)) * (bkv_f0 * ab.x + ab.y) * bkv_spec;
+    vec3 diff = bkv_diff * texture(bkv_envmap, vec3(bkv_equirect(N), bkv_levels - 1.0)).rgb;
+    c += spec + diff;
+  }
+  c = clamp(c, 0.0, 1.0);
+  bkv_out = vec4(bkv_srgb(c.r), bkv_srgb(c.g), bkv_srgb(c.b), 1.0);
+}
+`;
+}
+
+// The 3D lobe: a (θo, φo) grid over the upper hemisphere, each vertex at radius
+// r(luminance of f_r(wi, wo) [· cos θo]) along wo, in the local frame (z the normal), with the
+// polar plot's radial scale and its maximum.
+function lobeVertex(sh) {
+  return `#version 300 es
+precision highp float;
+precision highp int;
+${sh.source}
+in vec2 bkv_angles;
+uniform vec3 bkv_wi;
+uniform float bkv_max;
+uniform int bkv_log;
+uniform int bkv_cos;
+uniform mat4 bkv_mvp;
+out vec3 bkv_world;
+void main() {
+  float t = bkv_angles.x, f = bkv_angles.y;
+  vec3 wo = vec3(sin(t) * cos(f), sin(t) * sin(f), cos(t));
+  float q = dot(BRDF(bkv_wi, wo, vec3(0.0, 0.0, 1.0), vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0)), ${LUMINANCE});
+  if (bkv_cos == 1) q *= max(wo.z, 0.0);
+  float r = 0.0;
+  if (q > 0.0 && bkv_max > 0.0) {
+    r = bkv_log == 1 ? max(0.0, (log(q / bkv_max) / log(10.0) + ${LOG_DECADES}.0) / ${LOG_DECADES}.0) : q / bkv_max;
+  }
+  bkv_world = r * wo;
+  gl_Position = bkv_mvp * vec4(bkv_world, 1.0);
+}
+`;
+}
+
+const LOBE_FS = `#version 300 es
+precision highp float;
+in vec3 bkv_world;
+uniform vec3 bkv_colour;
+out vec4 bkv_out;
+void main() {
+  vec3 n = normalize(cross(dFdx(bkv_world), dFdy(bkv_world)));
+  float shade = 0.35 + 0.65 * abs(dot(n, normalize(vec3(0.4, 0.3, 1.0))));
+  bkv_out = vec4(bkv_colour * shade, 1.0);
+}
+`;
+
+const LINES_VS = `#version 300 es
+in vec3 bkv_pos;
+in vec3 bkv_rgb;
+uniform mat4 bkv_mvp;
+out vec3 bkv_c;
+void main() { bkv_c = bkv_rgb; gl_Position = bkv_mvp * vec4(bkv_pos, 1.0); }
+`;
+const LINES_FS = `#version 300 es
+precision highp float;
+in vec3 bkv_c;
+out vec4 bkv_out;
+void main() { bkv_out = vec4(bkv_c, 1.0); }
+`;
+
+function program(ctx, key, vs, fs) {
+  if (!ctx.programs.has(key)) ctx.programs.set(key, link(ctx.gl, vs, fs));
+  return ctx.programs.get(key);
+}
+
+function buffer(gl, data) {
+  const buf = gl.createBuffer();
+  gl.bindBuffer(gl.ARRAY_BUFFER, buf);
+  gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
+  return buf;
+}
+
+function attrib(gl, prog, name, buf, size, stride = 0, offset = 0) {
+  const loc = gl.getAttribLocation(prog, name);
+  if (loc < 0) return;
+  gl.bindBuffer(gl.ARRAY_BUFFER, buf);
+  gl.enableVertexAttribArray(loc);
+  gl.vertexAttribPointer(loc, size, gl.FLOAT, false, stride, offset);
+}
+
+// Waits for the GPU (a one-pixel read), so that the redraw time includes its work.
+function sync(gl) { gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4)); }
+
+function lightDirection() {
+  const t = state.thetaL * Math.PI / 180, p = state.phiL * Math.PI / 180;
+  return [Math.sin(t) * Math.cos(p), Math.sin(t) * Math.sin(p), Math.cos(t)];
+}
+
+// The split-sum inputs of a BRDF: perceptual roughness r (α = r²) of its lobe, the
+// specular colour, F0 of a Schlick Fresnel (1 where the model has none) and the diffuse albedo.
+function iblInputs(desc) {
+  const p = desc.params, one = [1, 1, 1], zero = [0, 0, 0];
+  const clampR = (r) => Math.min(1, Math.max(0, r));
+  if (desc.model === "gltf") {
+    const base = p.base_color, m = p.metallic;
+    return { rough: clampR(p.roughness), spec: one, f0: base.map((c) => 0.04 + (c - 0.04) * m), diff: base.map((c) => c * (1 - m)) };
+  }
+  let alpha = null;
+  if ("alpha_x" in p) alpha = Math.sqrt(p.alpha_x * p.alpha_y);
+  else if ("alpha" in p) alpha = p.alpha;
+  else if ("m_x" in p) alpha = Math.sqrt(p.m_x * p.m_y);
+  else if ("m" in p) alpha = p.m;
+  else if ("n" in p) alpha = Math.sqrt(2 / (p.n + 2));
+  return { rough: alpha === null ? 1 : clampR(Math.sqrt(alpha)), spec: alpha === null ? zero : (p.ks || one), f0: one, diff: p.kd || zero };
+}
+
+// A small procedural environment (sky, ground, a sun) in equirect 64 x 32, view space with y
+// up, prefiltered on the CPU once: layers 0..L-1 for r = 0, 1/(L-1), ..., 1 (a Phong-like
+// lobe of exponent 2/α² − 2 around the mirror direction), the last layer the cosine-weighted
+// mean (irradiance / π).
+function bakeEnvironment() {
+  const W = 64, H = 32, L = 5, sun = [0.45, 0.75, 0.48], sl = Math.hypot(...sun);
+  const dir = (i, j) => {
+    const phi = ((i + 0.5) / W - 0.5) * 2 * Math.PI, th = (j + 0.5) / H * Math.PI;
+    return [Math.sin(th) * Math.sin(phi), Math.cos(th), -Math.sin(th) * Math.cos(phi)];
+  };
+  const radiance = (d) => {
+    const s = (d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / sl;
+    const sunL = s > 0.995 ? 12 : 0;
+    if (d[1] >= 0) {
+      const t = Math.sqrt(d[1]);
+      return [0.9 + (0.25 - 0.9) * t + sunL, 0.95 + (0.45 - 0.95) * t + sunL, 1.0 + (0.85 - 1.0) * t + sunL * 0.9];
+    }
+    return [0.3, 0.25, 0.2];
+  };
+  const dirs = [], rad = [], omega = [];
+  for (let j = 0; j < H; j++) for (let i = 0; i < W; i++) {
+    const d = dir(i, j); dirs.push(d); rad.push(radiance(d));
+    omega.push(Math.sin((j + 0.5) / H * Math.PI));
+  }
+  const data = new Float32Array(W * H * 4 * (L + 1));
+  for (let l = 0; l <= L; l++) {
+    const alpha = Math.max(1e-3, (l / (L - 1)) ** 2), e = l === L ? 1 : 2 / (alpha * alpha) - 2;
+    for (let k = 0; k < W * H; k++) {
+      const o = (l * W * H + k) * 4;
+      if (l === 0) { data.set([...rad[k], 1], o); continue; }
+      let sum = [0, 0, 0], wsum = 0;
+      const c = dirs[k];
+      for (let q = 0; q < W * H; q++) {
+        const d = dirs[q], cos = c[0] * d[0] + c[1] * d[1] + c[2] * d[2];
+        if (cos <= 0) continue;
+        const w = Math.pow(cos, e) * omega[q];
+        if (w < 1e-12) continue;
+        sum[0] += w * rad[q][0]; sum[1] += w * rad[q][1]; sum[2] += w * rad[q][2]; wsum += w;
+      }
+      data.set(wsum > 0 ? [sum[0] / wsum, sum[1] / wsum, sum[2] / wsum, 1] : [...rad[k], 1], o);
+    }
+  }
+  return { W, H, layers: L + 1, data };
+}
+
+async function environmentTextures(gl) {
+  if (gpu.env && gpu.env.gl === gl) return gpu.env;
+  const dfg = await api("/api/dfg?model=ggx&size=32");
+  const env = bakeEnvironment();
+  const dfgTex = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, dfgTex);
+  gl.texImage2D(gl.TEXTURE_2D, 0, gl.RG16F, dfg.width, dfg.height, 0, gl.RG, gl.FLOAT, new Float32Array(dfg.data));
+  for (const [k, v] of [[gl.TEXTURE_MIN_FILTER, gl.LINEAR], [gl.TEXTURE_MAG_FILTER, gl.LINEAR], [gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE], [gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE]]) gl.texParameteri(gl.TEXTURE_2D, k, v);
+  const envTex = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D_ARRAY, envTex);
+  gl.texImage3D(gl.TEXTURE_2D_ARRAY, 0, gl.RGBA16F, env.W, env.H, env.layers, 0, gl.RGBA, gl.FLOAT, env.data);
+  for (const [k, v] of [[gl.TEXTURE_MIN_FILTER, gl.LINEAR], [gl.TEXTURE_MAG_FILTER, gl.LINEAR], [gl.TEXTURE_WRAP_S, gl.REPEAT], [gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE]]) gl.texParameteri(gl.TEXTURE_2D_ARRAY, k, v);
+  gpu.env = { gl, dfgTex, envTex, layers: env.layers };
+  return gpu.env;
+}
+
+// Each GPU view is drawn again only when what it shows has changed (a θi move leaves the
+// sphere as it is, a slider of another BRDF leaves both).
+async function drawSphere(sel) {
+  const key = JSON.stringify([sel ? sel.id : null, sel ? apiBrdf(sel) : null, lightDirection(), state.irradiance, state.env]);
+  if (gpu.sphere && gpu.sphere.drawn === key) return gpu.sphere.label;
+  const label = await drawSphereNow(sel);
+  Object.assign(gpu.sphere, { drawn: key, label });
+  return label;
+}
+
+async function drawLobe3d(sel) {
+  const key = JSON.stringify(sel && sel.polar ? [sel.id, apiBrdf(sel), sel.colour, sel.polar.wi, polarMax(sel), state.radial, state.quantity, gpu.orbit] : null);
+  if (gpu.lobe && gpu.lobe.drawn === key) return gpu.lobe.label;
+  const label = await drawLobe3dNow(sel);
+  Object.assign(gpu.lobe, { drawn: key, label });
+  return label;
+}
+
+function polarMax(b) {
+  let max = 0;
+  for (const p of Object.values(b.polar.planes)) for (const v of p.lum) if (Number.isFinite(v)) max = Math.max(max, v);
+  return max;
+}
+
+// A GPU view's context (made on first use), cleared to white for a new frame.
+function frame(name, depth) {
+  if (!gpu[name]) gpu[name] = glOf(name === "lobe" ? "lobe3d" : name);
+  const ctx = gpu[name], gl = ctx.gl;
+  gl.viewport(0, 0, ctx.canvas.width, ctx.canvas.height);
+  gl.clearColor(1, 1, 1, 1);
+  if (depth) gl.enable(gl.DEPTH_TEST);
+  gl.clear(gl.COLOR_BUFFER_BIT | (depth ? gl.DEPTH_BUFFER_BIT : 0));
+  return ctx;
+}
+
+async function drawSphereNow(sel) {
+  const ctx = frame("sphere", false), gl = ctx.gl;
+  state.sphere = null;
+  if (!sel) return "—";
+  const sh = await shaderOf(sel);
+  if (!sh.available) return `${sel.desc.label || sel.desc.model}: not drawn (${sh.reason})`;
+  const prog = program(ctx, sh.key, FULLSCREEN_VS, sphereFragment(sh));
+  gl.useProgram(prog);
+  if (!ctx.quad) ctx.quad = buffer(gl, new Float32Array([-1, -1, 3, -1, -1, 3]));
+  attrib(gl, prog, "bkv_pos", ctx.quad, 2);
+  setParams(gl, prog, sh, sel.desc.params);
+  const L = lightDirection(), u = (n) => gl.getUniformLocation(prog, n);
+  gl.uniform2f(u("bkv_size"), ctx.canvas.width, ctx.canvas.height);
+  gl.uniform3f(u("bkv_light"), ...L);
+  gl.uniform1f(u("bkv_irradiance"), state.irradiance);
+  gl.uniform1i(u("bkv_env"), state.env ? 1 : 0);
+  // The two samplers on their own units even when unused (one unit may not hold two types).
+  gl.uniform1i(u("bkv_dfg"), 0); gl.uniform1i(u("bkv_envmap"), 1);
+  if (state.env) {
+    const env = await environmentTextures(gl);
+    const ibl = iblInputs(sel.desc);
+    gl.activeTexture(gl.TEXTURE0); gl.bindTexture(gl.TEXTURE_2D, env.dfgTex);
+    gl.activeTexture(gl.TEXTURE1); gl.bindTexture(gl.TEXTURE_2D_ARRAY, env.envTex);
+    gl.uniform1f(u("bkv_levels"), env.layers);
+    gl.uniform1f(u("bkv_rough"), ibl.rough);
+    gl.uniform3f(u("bkv_spec"), ...ibl.spec); gl.uniform3f(u("bkv_f0"), ...ibl.f0); gl.uniform3f(u("bkv_diff"), ...ibl.diff);
+  }
+  gl.drawArrays(gl.TRIANGLES, 0, 3);
+  gl.flush();
+  state.sphere = { id: sel.id, desc: apiBrdf(sel), light: L, irradiance: state.irradiance, env: state.env, width: ctx.canvas.width, height: ctx.canvas.height };
+  return sel.desc.label || sel.desc.model;
+}
+
+// Column-major 4x4 matrices.
+function mul(a, b) {
+  const o = new Float32Array(16);
+  for (let c = 0; c < 4; c++) for (let r = 0; r < 4; r++) {
+    let s = 0;
+    for (let k = 0; k < 4; k++) s += a[k * 4 + r] * b[c * 4 + k];
+    o[c * 4 + r] = s;
+  }
+  return o;
+}
+
+// The orbit camera: orthographic, looking at the origin from (yaw, pitch), z (the normal) up.
+function orbitMatrix(aspect) {
+  const { yaw, pitch } = gpu.orbit;
+  const f = [-Math.cos(pitch) * Math.cos(yaw), -Math.cos(pitch) * Math.sin(yaw), -Math.sin(pitch)];
+  const norm = (v) => { const l = Math.hypot(...v); return v.map((x) => x / l); };
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const s = norm(cross(f, [0, 0, 1])), up = cross(s, f);
+  const view = new Float32Array([s[0], up[0], -f[0], 0, s[1], up[1], -f[1], 0, s[2], up[2], -f[2], 0, 0, 0, 0, 1]);
+  const k = 1 / 1.15;
+  const proj = new Float32Array([k / aspect, 0, 0, 0, 0, k, 0, 0, 0, 0, -0.5, 0, 0, -0.35 * k, 0, 1]);
+  return mul(proj, view);
+}
+
+function lobeGrid(nt, np) {
+  const v = [];
+  const at = (i, j) => [(Math.PI / 2) * i / nt, 2 * Math.PI * j / np];
+  for (let i = 0; i < nt; i++) for (let j = 0; j < np; j++) {
+    const a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
+    v.push(...a, ...b, ...c, ...a, ...c, ...d);
+  }
+  return new Float32Array(v);
+}
+
+function guideLines(wi) {
+  const v = [], grey = [0.6, 0.6, 0.6], line = (a, b, c) => v.push(...a, ...c, ...b, ...c);
+  for (let k = 0; k < 64; k++) {
+    const a = 2 * Math.PI * k / 64, b = 2 * Math.PI * (k + 1) / 64;
+    line([Math.cos(a), Math.sin(a), 0], [Math.cos(b), Math.sin(b), 0], grey);
+  }
+  line([0, 0, 0], [1.1, 0, 0], [0.8, 0.2, 0.2]);
+  line([0, 0, 0], [0, 1.1, 0], [0.2, 0.6, 0.2]);
+  line([0, 0, 0], [0, 0, 1.1], [0.2, 0.3, 0.8]);
+  line([0, 0, 0], wi.map((x) => 1.1 * x), [0.88, 0.63, 0]);
+  return new Float32Array(v);
+}
+
+async function drawLobe3dNow(sel) {
+  const ctx = frame("lobe", true), gl = ctx.gl;
+  if (!sel || !sel.polar) return "—";
+  const mvp = orbitMatrix(ctx.canvas.width / ctx.canvas.height);
+  const wi = sel.polar.wi;
+  const lines = program(ctx, "lines", LINES_VS, LINES_FS);
+  gl.useProgram(lines);
+  const guideData = guideLines(wi), guide = buffer(gl, guideData);
+  attrib(gl, lines, "bkv_pos", guide, 3, 24, 0);
+  attrib(gl, lines, "bkv_rgb", guide, 3, 24, 12);
+  gl.uniformMatrix4fv(gl.getUniformLocation(lines, "bkv_mvp"), false, mvp);
+  gl.drawArrays(gl.LINES, 0, guideData.length / 6);
+  gl.deleteBuffer(guide);
+  const sh = await shaderOf(sel);
+  if (!sh.available) return `${sel.desc.label || sel.desc.model}: not drawn (${sh.reason})`;
+  const prog = program(ctx, sh.key, lobeVertex(sh), LOBE_FS);
+  gl.useProgram(prog);
+  if (!ctx.grid) { ctx.gridData = lobeGrid(36, 72); ctx.grid = buffer(gl, ctx.gridData); }
+  for (let k = 0; k < 2; k++) gl.disableVertexAttribArray(k);
+  attrib(gl, prog, "bkv_angles", ctx.grid, 2);
+  setParams(gl, prog, sh, sel.desc.params);
+  const u = (n) => gl.getUniformLocation(prog, n);
+  gl.uniform3f(u("bkv_wi"), ...wi);
+  gl.uniform1f(u("bkv_max"), polarMax(sel));
+  gl.uniform1i(u("bkv_log"), state.radial === "log" ? 1 : 0);
+  gl.uniform1i(u("bkv_cos"), state.quantity === "fr-cos" ? 1 : 0);
+  gl.uniformMatrix4fv(u("bkv_mvp"), false, mvp);
+  const hex = sel.colour;
+  gl.uniform3f(u("bkv_colour"), ...[1, 3, 5].map((k) => parseInt(hex.slice(k, k + 2), 16) / 255));
+  gl.drawArrays(gl.TRIANGLES, 0, ctx.gridData.length / 2);
+  gl.flush();
+  return sel.desc.label || sel.desc.model;
+}
+
+function orbitControls() {
+  const c = $("lobe3d");
+  let last = null;
+  c.addEventListener("pointerdown", (e) => { last = [e.clientX, e.clientY]; c.setPointerCapture(e.pointerId); });
+  c.addEventListener("pointerup", () => { last = null; });
+  c.addEventListener("pointermove", (e) => {
+    if (!last) return;
+    gpu.orbit.yaw -= (e.clientX - last[0]) * 0.01;
+    gpu.orbit.pitch = Math.min(1.55, Math.max(-0.3, gpu.orbit.pitch + (e.clientY - last[1]) * 0.01));
+    last = [e.clientX, e.clientY];
+    // Orbiting changes the lobe only: it is drawn again without asking the server.
+    if (gpu.orbitFrame) return;
+    gpu.orbitFrame = true;
+    requestAnimationFrame(async () => {
+      gpu.orbitFrame = false;
+      const sel = state.brdfs.find((b) => b.id === state.selected && evaluable(b));
+      try { $("lobe3d-label").textContent = await drawLobe3d(sel); } catch (err) { status(err.message); }
+    });
+  });
+}
+
+// The sphere's pixels as drawn (RGBA, 8 bits, row 0 the bottom row) with what they were drawn from.
+function spherePixels() {
+  if (!gpu.sphere || !state.sphere) return null;
+  const gl = gpu.sphere.gl, { width, height } = state.sphere;
+  const px = new Uint8Array(width * height * 4);
+  gl.readPixels(0, 0, width, height, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  let bin = "";
+  for (let k = 0; k < px.length; k += 0x8000) bin += String.fromCharCode.apply(null, px.subarray(k, k + 0x8000));
+  return { ...state.sphere, rgba_base64: btoa(bin) };
+}
+
 // ---------- start ----------
 
 async function start() {
@@ -433,6 +906,16 @@ async function start() {
   $("phi-i").addEventListener("input", () => { state.phiI = Number($("phi-i").value); $("phi-i-out").textContent = `${state.phiI}°`; schedule(); });
   $("radial").addEventListener("change", () => { state.radial = $("radial").value; schedule(); });
   $("quantity").addEventListener("change", () => { state.quantity = $("quantity").value; schedule(); });
+  const angleSlider = (id, key) => $(id).addEventListener("input", () => { state[key] = Number($(id).value); $(`${id}-out`).textContent = `${state[key]}°`; schedule(); });
+  angleSlider("theta-l", "thetaL");
+  angleSlider("phi-l", "phiL");
+  $("irradiance").addEventListener("change", () => {
+    const v = Number($("irradiance").value);
+    if (!Number.isFinite(v) || v < 0 || v > 100) { status("E: expected a number in [0, 100]"); $("irradiance").value = String(state.irradiance); return; }
+    state.irradiance = v; schedule();
+  });
+  $("env").addEventListener("change", () => { state.env = $("env").checked; schedule(); });
+  orbitControls();
   const polar = $("polar");
   let dragging = false;
   polar.addEventListener("pointerdown", (e) => { dragging = true; dragTheta(e); });
@@ -453,10 +936,13 @@ window.brdfkitView = {
   pointsData: () => state.brdfs.filter((b) => b.visible && b.points).map((b) => ({ id: b.id, planes: b.points.planes })),
   albedoData: () => state.brdfs.filter((b) => b.visible && b.albedo).map((b) => ({ id: b.id, theta_o: b.albedo.theta_o, lum: b.albedo.lum })),
   sliceData: () => state.slice,
+  // The sphere's pixels (base64 RGBA, bottom row first) and the BRDF, light and E drawn.
+  spherePixels,
   redraws: () => state.redraws,
   idle: () => !state.running && !state.dirty,
   lastRedrawMs: () => state.lastRedrawMs,
   redrawTimes: () => state.redrawTimes.slice(),
+  redrawPhases: () => state.redrawPhases.slice(),
   ready: false,
 };
 
