@@ -52,12 +52,15 @@ def main():
     old, new = sys.argv[1], sys.argv[2]
     rounds = int(sys.argv[3]) if len(sys.argv) > 3 else 4
     cwd = tempfile.mkdtemp(prefix="brdfkit-view-compare-")
-    servers = {"old": serve(old, cwd), "new": serve(new, cwd)}
-    browser = test_view.browser.__wrapped__()
-    driver = next(browser)
+    servers = {}
+    browser = None
     times = {"old": [], "new": []}
     loads = []
     try:
+        for which, binary in (("old", old), ("new", new)):
+            servers[which] = serve(binary, cwd)
+        browser = test_view.browser.__wrapped__()
+        driver = next(browser)
         for r in range(rounds):
             for which in (("old", "new") if r % 2 == 0 else ("new", "old")):
                 try:
@@ -70,7 +73,8 @@ def main():
         for proc, _ in servers.values():
             proc.send_signal(2)
             proc.wait(timeout=20)
-        next(browser, None)
+        if browser is not None:
+            next(browser, None)
     med = {k: statistics.median(v) for k, v in times.items()}
     for k in ("old", "new"):
         print(f"{k}: median {med[k]:.1f} ms, max {max(times[k]):.1f} ms over {len(times[k])} inputs")
