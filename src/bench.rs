@@ -4,6 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::SplitMix64;
+use crate::simd::{self, Elem, PairsSoa, RgbSoa};
 use crate::{Brdf, Rgb};
 use glam::DVec3;
 use serde::Serialize;
@@ -18,6 +19,11 @@ pub struct Timing {
     pub evals: usize,
     pub repeats: usize,
     pub threads: usize,
+    /// The batch function timed: `soa-<level>` (the vector path at that level; `soa-scalar`
+    /// for a model without one) or `aos` ([`Brdf::eval_batch`] over `[wi, wo]` pairs).
+    pub path: String,
+    /// `f64` or `f32`.
+    pub precision: &'static str,
     pub best_seconds: f64,
     pub median_seconds: f64,
     /// Evaluations per second of the best repeat (the least disturbed by other load).
@@ -65,15 +71,22 @@ pub fn read_pairs_f64(path: &Path) -> Result<Vec<[DVec3; 2]>> {
         .collect())
 }
 
-/// Times `repeats` batch evaluations of `model` over `pairs` (after one warm-up).
-#[must_use]
-pub fn time_batch(model: &dyn Brdf, pairs: &[[DVec3; 2]], repeats: usize) -> Timing {
-    let mut out = vec![Rgb::ZERO; pairs.len()];
-    model.eval_batch(pairs, &mut out);
+/// Times `repeats` runs of `run` (after one warm-up) over `n` pairs; `checksum` sums the
+/// last output.
+fn time_runs(
+    model: &dyn Brdf,
+    n: usize,
+    repeats: usize,
+    path: String,
+    precision: &'static str,
+    mut run: impl FnMut(),
+    checksum: impl FnOnce() -> f64,
+) -> Timing {
+    run();
     let mut times: Vec<f64> = (0..repeats.max(1))
         .map(|_| {
             let t = Instant::now();
-            model.eval_batch(pairs, &mut out);
+            run();
             t.elapsed().as_secs_f64()
         })
         .collect();
@@ -83,13 +96,79 @@ pub fn time_batch(model: &dyn Brdf, pairs: &[[DVec3; 2]], repeats: usize) -> Tim
     Timing {
         model: info.name.to_string(),
         variant: info.variant.unwrap_or("default").to_string(),
-        evals: pairs.len(),
+        evals: n,
         repeats: times.len(),
         threads: rayon::current_num_threads(),
+        path,
+        precision,
         best_seconds: best,
         median_seconds: times[times.len() / 2],
-        evals_per_second: pairs.len() as f64 / best,
-        checksum: out.iter().map(|v| v.x + v.y + v.z).sum(),
+        evals_per_second: n as f64 / best,
+        checksum: checksum(),
+    }
+}
+
+/// Times `repeats` batch evaluations of `model` over `pairs` with [`Brdf::eval_batch`]
+/// (after one warm-up).
+#[must_use]
+pub fn time_batch(model: &dyn Brdf, pairs: &[[DVec3; 2]], repeats: usize) -> Timing {
+    let mut out = vec![Rgb::ZERO; pairs.len()];
+    let sum = |o: &[Rgb]| o.iter().map(|v| v.x + v.y + v.z).sum();
+    let mut t = time_runs(
+        model,
+        pairs.len(),
+        repeats,
+        "aos".into(),
+        "f64",
+        || model.eval_batch(pairs, &mut out),
+        || 0.0,
+    );
+    t.checksum = sum(&out);
+    t
+}
+
+/// Times [`Brdf::eval_batch_soa`] (`T = f64`) or [`Brdf::eval_batch_f32`] (`T = f32`) over
+/// pairs already in SoA form, at the process's [`simd::level`].
+#[must_use]
+pub fn time_batch_soa<T: Elem>(model: &dyn Brdf, pairs: &PairsSoa<T>, repeats: usize) -> Timing {
+    let mut out = RgbSoa::<T>::zeros(pairs.len());
+    let level = if model.simd_path() {
+        simd::level()
+    } else {
+        simd::Level::Scalar
+    };
+    let precision = if T::IS_F32 { "f32" } else { "f64" };
+    let mut t = time_runs(
+        model,
+        pairs.len(),
+        repeats,
+        format!("soa-{}", level.name()),
+        precision,
+        || T::eval_batch(model, pairs, &mut out),
+        || 0.0,
+    );
+    t.checksum = out
+        .channels()
+        .iter()
+        .flat_map(|c| c.iter().map(|v| v.to_f64()))
+        .sum();
+    t
+}
+
+/// Times a model's primary batch path in f64: the SoA vector path when it has one
+/// ([`Brdf::simd_path`]), else [`Brdf::eval_batch`] (its own batch loop, as before the
+/// vector path existed).
+#[must_use]
+pub fn time_primary(
+    model: &dyn Brdf,
+    pairs: &[[DVec3; 2]],
+    soa: &PairsSoa<f64>,
+    repeats: usize,
+) -> Timing {
+    if model.simd_path() {
+        time_batch_soa(model, soa, repeats)
+    } else {
+        time_batch(model, pairs, repeats)
     }
 }
 

@@ -42,6 +42,7 @@ pub mod microfacet;
 pub mod model;
 pub mod plot;
 pub mod scene;
+pub mod simd;
 pub mod spectral;
 pub mod surface;
 pub mod survey;

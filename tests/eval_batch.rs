@@ -283,3 +283,54 @@ fn probe_conductor_preset_needs_a_spectral_dir_and_says_so() {
     assert_eq!(r.code, 3, "{}", r.stderr);
     assert!(r.stderr.contains("Au_nk_Johnson.yml"), "{}", r.stderr);
 }
+
+#[test]
+fn f32_batch_is_close_to_f64_and_the_same_on_every_simd_level() {
+    let angles = [
+        (30.0, 0.0, 30.0, 180.0),
+        (60.0, 10.0, 20.0, 150.0),
+        (75.0, 0.0, 70.0, 200.0),
+    ];
+    let pairs: Vec<_> = angles
+        .iter()
+        .map(|&(a, b, c, d)| (unit(a, b), unit(c, d)))
+        .collect();
+    let input = dirs(&pairs);
+    for model in ["phong", "ward", "ggx"] {
+        let run = |extra: &[&str], level: Option<&str>| {
+            let mut args = vec!["eval", model, "--dirs", "-", "--json"];
+            args.extend(extra);
+            brdfkit_env(&args, Some(&input), &[("BRDFKIT_SIMD", level)]).ok_json()
+        };
+        let f64s = run(&[], None);
+        let f32s = run(&["--f32"], None);
+        assert_eq!(f32s["precision"], "f32");
+        assert_eq!(f64s["precision"], "f64");
+        for k in 0..pairs.len() {
+            for c in 0..3 {
+                let (x, y) = (
+                    f32s["values"][k][c].as_f64().unwrap(),
+                    f64s["values"][k][c].as_f64().unwrap(),
+                );
+                assert!(
+                    (x - y).abs() <= 1e-5 * y.abs(),
+                    "{model} pair {k}: {x} vs {y}"
+                );
+            }
+        }
+        // Every level prints the same f32 values (the vector path's lanes agree to the bit).
+        for level in ["baseline", "avx2", "avx512"] {
+            let v = run(&["--f32"], Some(level));
+            assert_eq!(v["values"], f32s["values"], "{model} at {level}");
+        }
+    }
+    // A bad level is a usage error naming the variable; --f32 needs --dirs.
+    let r = brdfkit_env(
+        &["eval", "phong", "--dirs", "-", "--f32"],
+        Some(&input),
+        &[("BRDFKIT_SIMD", Some("sse9"))],
+    );
+    assert_usage_error(&r, &["BRDFKIT_SIMD", "sse9", "avx2"]);
+    let r = brdfkit(&["eval", "phong", "--wi", "0,0", "--wo", "0,0", "--f32"]);
+    assert_usage_error(&r, &["--f32", "--dirs"]);
+}

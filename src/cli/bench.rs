@@ -3,8 +3,9 @@
 //! `brdfkit bench parallax` times the parallax methods instead (`cli/bench_parallax.rs`).
 
 use anyhow::Result;
-use brdfkit::bench::{random_pairs, read_pairs_f64, time_batch};
+use brdfkit::bench::{random_pairs, read_pairs_f64, time_batch, time_batch_soa, time_primary};
 use brdfkit::registry;
+use brdfkit::simd::PairsSoa;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -30,6 +31,13 @@ pub struct BenchArgs {
     /// Timed repeats (the best is reported).
     #[arg(long, default_value_t = 10)]
     pub repeat: usize,
+    /// Time the f32 batch (`eval_batch_f32`, SoA) instead of the f64 one.
+    #[arg(long, conflicts_with = "aos")]
+    pub f32: bool,
+    /// Time `eval_batch` over `[wi, wo]` pairs (the array-of-structures path) for every model,
+    /// instead of each model's primary path (the SoA vector path where it has one).
+    #[arg(long)]
+    pub aos: bool,
     /// Print JSON (an array of timings).
     #[arg(long)]
     pub json: bool,
@@ -65,22 +73,31 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .map(|m| (m.clone(), args.variant.clone()))
             .collect()
     };
+    brdfkit::simd::level_from_env()?;
+    // Converted once, outside the timing, as a caller that keeps its pairs in SoA form does.
+    let soa64 = (!args.f32 && !args.aos).then(|| PairsSoa::<f64>::from_pairs(&pairs));
+    let soa32 = args.f32.then(|| PairsSoa::<f32>::from_pairs(&pairs));
     let mut timings = Vec::new();
     for (name, variant) in &targets {
         let model = registry::build(name, variant.as_deref(), &kv)?;
-        timings.push(time_batch(model.as_ref(), &pairs, args.repeat));
+        let m = model.as_ref();
+        timings.push(match (&soa64, &soa32) {
+            (Some(soa), _) => time_primary(m, &pairs, soa, args.repeat),
+            (None, Some(soa)) => time_batch_soa(m, soa, args.repeat),
+            (None, None) => time_batch(m, &pairs, args.repeat),
+        });
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&timings)?);
     } else {
         println!(
-            "{:<20} {:<10} {:>12} {:>14} {:>8}",
-            "model", "variant", "evals", "evals/s", "threads"
+            "{:<20} {:<10} {:>12} {:>14} {:>8} {:>14} {:>9}",
+            "model", "variant", "evals", "evals/s", "threads", "path", "precision"
         );
         for t in &timings {
             println!(
-                "{:<20} {:<10} {:>12} {:>14.4e} {:>8}",
-                t.model, t.variant, t.evals, t.evals_per_second, t.threads
+                "{:<20} {:<10} {:>12} {:>14.4e} {:>8} {:>14} {:>9}",
+                t.model, t.variant, t.evals, t.evals_per_second, t.threads, t.path, t.precision
             );
         }
     }

@@ -20,6 +20,7 @@ use brdfkit::data::pairs::{self, read_pairs};
 use brdfkit::data::{open_measured, Lookup, MeasuredOptions};
 use brdfkit::geometry::spherical_direction;
 use brdfkit::model::params::{unpack, ParamKind};
+use brdfkit::simd::{PairsSoa, RgbSoa};
 use brdfkit::spectral::Illuminant;
 use brdfkit::{registry, Brdf, Rgb};
 use clap::Args;
@@ -69,6 +70,10 @@ pub struct EvalArgs {
     /// Many direction pairs from a file (see below; '-' for stdin), evaluated in one batch.
     #[arg(long, value_name = "DIRS")]
     pub dirs: Option<String>,
+    /// With --dirs: evaluate in single precision (`eval_batch_f32`: directions rounded to
+    /// f32, f32 lanes on the vector path); the values printed are the f32 results.
+    #[arg(long = "f32")]
+    pub single: bool,
     /// Read the angles in degrees.
     #[arg(long, conflicts_with = "dirs")]
     pub deg: bool,
@@ -215,8 +220,17 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
 
     if let Some(dirs) = &args.dirs {
         let pairs = read_pairs(dirs)?;
-        let mut values = vec![Rgb::ZERO; pairs.len()];
-        model.eval_batch(&pairs, &mut values);
+        let values = if args.single {
+            brdfkit::simd::level_from_env()?;
+            let soa = PairsSoa::<f32>::from_pairs(&pairs);
+            let mut out = RgbSoa::<f32>::zeros(pairs.len());
+            model.eval_batch_f32(&soa, &mut out);
+            out.to_rgb()
+        } else {
+            let mut values = vec![Rgb::ZERO; pairs.len()];
+            model.eval_batch(&pairs, &mut values);
+            values
+        };
         let text = if args.json {
             let rows: Vec<[f64; 3]> = values.iter().map(|v| v.to_array()).collect();
             let obj = json!({
@@ -226,6 +240,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
                 "params": params,
                 "choices": choices,
                 "count": pairs.len(),
+                "precision": if args.single { "f32" } else { "f64" },
                 "values": rows,
             });
             serde_json::to_string(&obj)? + "\n"
@@ -240,6 +255,11 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<Status> {
         return Ok(Status::Success);
     }
 
+    if args.single {
+        return Err(
+            Usage("--f32 needs --dirs (a batch; one pair is evaluated in f64)".into()).into(),
+        );
+    }
     // clap guarantees --wi and --wo without --dirs.
     let (Some(wi), Some(wo)) = (args.wi, args.wo) else {
         return Err(Usage("--wi and --wo (or --dirs FILE) are required".into()).into());

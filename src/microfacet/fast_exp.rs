@@ -46,8 +46,9 @@ const INV_FACT: [f64; 12] = [
     1.0 / 6_227_020_800.0,
 ];
 
-/// `2^k` for an integer `k ∈ [−1022, 1023]` given as `i64`, from its bits.
-#[inline(always)]
+/// `2^k` for an integer `k ∈ [−1022, 1023]` given as `i64`, from its bits (the tests'
+/// short polynomial below).
+#[cfg(test)]
 fn pow2(k: i64) -> f64 {
     f64::from_bits(((k + 1023) as u64) << 52)
 }
@@ -61,17 +62,31 @@ pub fn exp(x: f64) -> f64 {
     let x = if x < X_MAX { x } else { X_MAX };
     let shifted = x * LOG2_E + SHIFTER;
     let n_f = shifted - SHIFTER;
-    // The integer n is the difference of the mantissa bits (|n| ≤ 1155).
-    let n = shifted.to_bits() as i64 - SHIFTER.to_bits() as i64;
     let r = (x - n_f * LN2_HI) - n_f * LN2_LO;
-    // Horner from the top coefficient: throughput, not latency, bounds a batch loop.
-    let mut p = INV_FACT[11];
-    for c in INV_FACT[..11].iter().rev() {
-        p = p * r + c;
-    }
-    let p = 1.0 + r + r * r * p;
-    let n1 = n >> 1;
-    p * pow2(n1) * pow2(n - n1)
+    // Estrin's scheme (pairs, then powers r², r⁴, r⁸): a dependency chain of 7 operations
+    // instead of Horner's 22, so a vector loop is not bound by the latency of one lane's
+    // polynomial.
+    let c = &INV_FACT;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let s0 = (c[0] + c[1] * r) + (c[2] + c[3] * r) * r2;
+    let s1 = (c[4] + c[5] * r) + (c[6] + c[7] * r) * r2;
+    let s2 = (c[8] + c[9] * r) + (c[10] + c[11] * r) * r2;
+    let p = (s0 + s1 * r4) + s2 * r8;
+    let p = 1.0 + r + r2 * p;
+    // ⌊n/2⌋ = round(n/2 − ¼), by the same shift: no arithmetic shift of a 64-bit lane
+    // (which AVX2 lacks) is needed.
+    let n1_f = (n_f * 0.5 - 0.25 + SHIFTER) - SHIFTER;
+    p * pow2_of(n1_f) * pow2_of(n_f - n1_f)
+}
+
+/// `2^k` for an integer-valued `k ∈ [−1022, 1023]` given as f64: the shift puts `k` in the
+/// low mantissa bits, whose difference from the shift's bits is `k` (wrapping, as u64).
+#[inline(always)]
+fn pow2_of(k: f64) -> f64 {
+    let k_int = (k + SHIFTER).to_bits().wrapping_sub(SHIFTER.to_bits());
+    f64::from_bits(k_int.wrapping_add(1023) << 52)
 }
 
 #[cfg(test)]

@@ -56,6 +56,7 @@ use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
 use crate::geometry::guard_cos;
+use crate::simd::{self, LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
@@ -112,6 +113,8 @@ impl AshikhminShirley {
 }
 
 impl Lobe for AshikhminShirley {
+    crate::lane_lobe_methods!();
+
     fn info(&self) -> ModelInfo {
         ModelInfo {
             name: "ashikhmin-shirley",
@@ -230,6 +233,37 @@ impl Lobe for AshikhminShirley {
         // 4 (wo·h) = 2 |wi + wo|, which goes to 0 for opposite grazing directions where the
         // density really diverges: guarded (geometry::MIN_COS).
         pdf_h / (2.0 * guard_cos(len))
+    }
+}
+
+impl LaneLobe for AshikhminShirley {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let (zero, one) = (R::splat(0.0), R::splat(1.0));
+        let (s, len) = simd::half_sum(wi, wo);
+        let h = s.div(len);
+        let h_dot_wi = R::splat(0.5) * len;
+        let (x2, y2) = (h.x * h.x, h.y * h.y);
+        let s2 = x2 + y2;
+        let exponent = R::select(
+            s2.gt(zero),
+            (R::splat(self.nu) * x2 + R::splat(self.nv) * y2) / s2,
+            R::splat(self.nu),
+        );
+        let lobe = h.z.min(one).pow(exponent);
+        let denom = (h_dot_wi * wi.z.max(wo.z)).max(R::splat_per(1e-300, 1e-38));
+        let m = one - h_dot_wi.max(zero).min(one);
+        let m2 = m * m;
+        let f0 = R::splat(self.f0);
+        let schlick = f0 + (one - f0) * (m2 * m2 * m);
+        let specular = R::splat(self.norm() / (8.0 * PI)) * lobe / denom * schlick;
+        let p5 = |c: R| {
+            let m = one - R::splat(0.5) * c.max(zero).min(one);
+            let m2 = m * m;
+            one - m2 * m2 * m
+        };
+        let diffuse = R::splat(28.0 / (23.0 * PI) * (1.0 - self.f0)) * p5(wi.z) * p5(wo.z);
+        Terms { diffuse, specular }
     }
 }
 

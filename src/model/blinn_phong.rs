@@ -41,6 +41,7 @@ use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
 use crate::geometry::guard_cos;
+use crate::simd::{self, LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
@@ -103,6 +104,8 @@ pub(crate) fn half_sum(wi: DVec3, wo: DVec3) -> (DVec3, f64) {
 }
 
 impl Lobe for BlinnPhong {
+    crate::lane_lobe_methods!();
+
     fn info(&self) -> ModelInfo {
         let (variant, claims) = match self.variant {
             BlinnPhongVariant::Exact => (None, Claims::BOTH),
@@ -174,6 +177,22 @@ impl Lobe for BlinnPhong {
         // wo·h → 0 for opposite grazing directions, where the density really diverges:
         // guarded (geometry::MIN_COS) so it stays finite.
         (self.n + 1.0) / (2.0 * PI) * cos_h.powf(self.n) / (4.0 * guard_cos(wo_dot_h))
+    }
+}
+
+impl LaneLobe for BlinnPhong {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let (s, len) = simd::half_sum(wi, wo);
+        let lobe = R::splat(self.norm) * (s.z / len).min(R::splat(1.0)).pow(R::splat(self.n));
+        let specular = match self.variant {
+            BlinnPhongVariant::Lecture => lobe / simd::guard_cos(wi.z),
+            _ => lobe,
+        };
+        Terms {
+            diffuse: R::splat(std::f64::consts::FRAC_1_PI),
+            specular,
+        }
     }
 }
 

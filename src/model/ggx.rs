@@ -39,6 +39,7 @@ use super::{parse_choice, Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
 use crate::fresnel::FresnelTerm;
 use crate::microfacet::{Masking, Microfacet, Ndf};
+use crate::simd::{self, LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 
@@ -77,6 +78,9 @@ impl Ggx {
 }
 
 impl Lobe for Ggx {
+    crate::lane_lobe_methods!(|s| s.mf.masking != Masking::VCavity
+        && matches!(s.fresnel, FresnelTerm::None | FresnelTerm::Schlick { .. }));
+
     fn info(&self) -> ModelInfo {
         ModelInfo {
             name: "ggx",
@@ -156,6 +160,56 @@ impl Lobe for Ggx {
 
     fn microfacet(&self) -> Option<Microfacet> {
         Some(self.mf)
+    }
+}
+
+/// The lane form for the Smith maskings with no Fresnel or Schlick's (the V-cavity, the
+/// dielectric and the conductor terms have none: [`Lobe::has_lanes`]).
+impl LaneLobe for Ggx {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let (zero, one) = (R::splat(0.0), R::splat(1.0));
+        let s = wi.add(wo);
+        // glam's try_normalize: h = s · (1/|s|), none (f = 0) unless 1/|s| is finite and > 0.
+        let rcp = one / s.length_squared().sqrt();
+        let normal = rcp.gt(zero) & rcp.lt(R::splat(f64::INFINITY));
+        let h = V3 {
+            x: s.x * rcp,
+            y: s.y * rcp,
+            z: s.z * rcp,
+        };
+        let (ax, ay) = (self.mf.alpha_x, self.mf.alpha_y);
+        let z2 = h.z * h.z;
+        let (sx, sy) = (h.x / R::splat(ax), h.y / R::splat(ay));
+        let t = sx * sx + sy * sy + z2;
+        let d = R::splat(std::f64::consts::FRAC_1_PI) / (R::splat(ax * ay) * t * t);
+        let d = R::select(h.z.le(zero), zero, d);
+        let (ci, co) = (simd::guard_cos(wi.z), simd::guard_cos(wo.z));
+        let area = |w: V3<R>| {
+            let wz = w.z.abs();
+            let (px, py) = (R::splat(ax) * w.x, R::splat(ay) * w.y);
+            R::splat(0.5) * (wz + (wz * wz + (px * px + py * py)).sqrt())
+        };
+        let (area_i, area_o) = (area(wi), area(wo));
+        let quarter = R::splat(0.25);
+        let v = match self.mf.masking {
+            Masking::SmithSeparable => quarter / (area_i * area_o),
+            Masking::SmithRational => quarter * (one / area_i) * (one / area_o),
+            _ => quarter / (co * area_i + ci * area_o - ci * co),
+        };
+        let fresnel = match self.fresnel {
+            FresnelTerm::Schlick { f0 } => {
+                let c = R::splat(0.5) * (wi.dot(h) + wo.dot(h));
+                let m = one - c.max(zero).min(one);
+                let m2 = m * m;
+                R::splat(f0) + R::splat(1.0 - f0) * (m2 * m2 * m)
+            }
+            _ => one,
+        };
+        Terms {
+            diffuse: R::splat(std::f64::consts::FRAC_1_PI),
+            specular: R::select(normal, fresnel * (d * v), zero),
+        }
     }
 }
 

@@ -46,6 +46,7 @@ use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
 use crate::geometry::guard_cos;
+use crate::simd::{LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
@@ -115,6 +116,8 @@ impl HeidrichSeidel {
 }
 
 impl Lobe for HeidrichSeidel {
+    crate::lane_lobe_methods!();
+
     fn info(&self) -> ModelInfo {
         let (variant, claims) = match self.variant {
             HeidrichSeidelVariant::Normalized => (None, Claims::BOTH),
@@ -179,6 +182,19 @@ impl Lobe for HeidrichSeidel {
         // (geometry::MIN_COS): the density per solid angle really diverges at the tangent.
         let sin_t = wi.y.hypot(wi.z);
         self.logistic_pdf(theta_t - theta0) / (PI * guard_cos(sin_t))
+    }
+}
+
+impl LaneLobe for HeidrichSeidel {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let (zero, one) = (R::splat(0.0), R::splat(1.0));
+        let sin_t = |x: R| (one - x * x).max(zero).sqrt();
+        let lobe = sin_t(wi.x) * sin_t(wo.x) - wi.x * wo.x;
+        Terms {
+            diffuse: R::splat(std::f64::consts::FRAC_1_PI),
+            specular: R::splat(self.scale) * lobe.max(zero).min(one).pow(R::splat(self.n)),
+        }
     }
 }
 

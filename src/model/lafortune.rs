@@ -39,6 +39,7 @@ use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
 use crate::geometry::{cosine_hemisphere, cosine_hemisphere_pdf};
+use crate::simd::{LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
@@ -73,6 +74,8 @@ impl Lafortune {
 }
 
 impl Lobe for Lafortune {
+    crate::lane_lobe_methods!();
+
     fn info(&self) -> ModelInfo {
         ModelInfo {
             name: "lafortune",
@@ -140,6 +143,20 @@ impl Lobe for Lafortune {
             cosine_power_pdf(wi.dot(c) / m, self.n)
         } else {
             cosine_hemisphere_pdf(wi)
+        }
+    }
+}
+
+impl LaneLobe for Lafortune {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let dot =
+            R::splat(self.cxy) * (wi.x * wo.x + wi.y * wo.y) + R::splat(self.cz) * wi.z * wo.z;
+        let specular =
+            R::splat((self.n + 2.0) / (2.0 * PI)) * dot.max(R::splat(0.0)).pow(R::splat(self.n));
+        Terms {
+            diffuse: R::splat(std::f64::consts::FRAC_1_PI),
+            specular,
         }
     }
 }

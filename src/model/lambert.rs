@@ -13,14 +13,18 @@ use super::params::{ChoiceSpec, ParamSpec};
 use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
+use crate::simd::{LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::DVec3;
+use std::f64::consts::FRAC_1_PI;
 
 /// The Lambertian term alone: [`Lobe::diffuse`]'s default `kd/π`, no specular lobe.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Lambert;
 
 impl Lobe for Lambert {
+    crate::lane_lobe_methods!();
+
     fn info(&self) -> ModelInfo {
         ModelInfo {
             name: "lambert",
@@ -47,6 +51,16 @@ impl Lobe for Lambert {
     #[inline]
     fn specular(&self, _wi: DVec3, _wo: DVec3) -> Rgb {
         Rgb::ZERO
+    }
+}
+
+impl LaneLobe for Lambert {
+    #[inline(always)]
+    fn terms<R: Real>(&self, _wi: V3<R>, _wo: V3<R>) -> Terms<R> {
+        Terms {
+            diffuse: R::splat(FRAC_1_PI),
+            specular: R::splat(0.0),
+        }
     }
 }
 

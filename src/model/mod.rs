@@ -26,6 +26,7 @@ pub mod ward;
 use crate::error::{Error, Result};
 use crate::geometry::{cosine_hemisphere, cosine_hemisphere_pdf};
 use crate::microfacet::Microfacet;
+use crate::simd::{self, Albedo, Elem, Level, PairsSoa, RgbSoa};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use params::{ChoiceSpec, ParamSpec};
@@ -151,6 +152,37 @@ pub trait Brdf: Send + Sync {
     /// `f_r` over many pairs, in parallel. `out.len()` must equal `pairs.len()`.
     fn eval_batch(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]);
 
+    /// `f_r` over pairs in structure-of-arrays form, in parallel, on the vector path where
+    /// the model has one ([`Brdf::simd_path`]) at the process's [`simd::level`], else by the
+    /// scalar `eval`. `out.len()` must equal `pairs.len()`.
+    fn eval_batch_soa(&self, pairs: &PairsSoa<f64>, out: &mut RgbSoa<f64>) {
+        self.eval_soa_at(simd::level(), pairs, out);
+    }
+
+    /// [`Brdf::eval_batch_soa`] in f32: inputs, arithmetic and results in single precision
+    /// on the vector path (the scalar fallback computes in f64 and rounds).
+    fn eval_batch_f32(&self, pairs: &PairsSoa<f32>, out: &mut RgbSoa<f32>) {
+        self.eval_f32_at(simd::level(), pairs, out);
+    }
+
+    /// [`Brdf::eval_batch_soa`] at a given [`Level`] (capped at what the CPU has); for tests
+    /// and benchmarks of each path. The default is the scalar `eval` at every level.
+    fn eval_soa_at(&self, level: Level, pairs: &PairsSoa<f64>, out: &mut RgbSoa<f64>) {
+        let _ = level;
+        simd::scalar(|wi, wo| self.eval(wi, wo), pairs, out);
+    }
+
+    /// [`Brdf::eval_batch_f32`] at a given [`Level`].
+    fn eval_f32_at(&self, level: Level, pairs: &PairsSoa<f32>, out: &mut RgbSoa<f32>) {
+        let _ = level;
+        simd::scalar(|wi, wo| self.eval(wi, wo), pairs, out);
+    }
+
+    /// True when [`Brdf::eval_batch_soa`] runs lane code (false: the scalar `eval`).
+    fn simd_path(&self) -> bool {
+        false
+    }
+
     /// A boxed copy (the fitter and the checks modify copies).
     fn clone_box(&self) -> Box<dyn Brdf>;
 }
@@ -265,6 +297,26 @@ pub trait Lobe: Clone + Send + Sync + 'static {
     /// [`Lobe::specular`] per pair); [`Model`]'s batch loop then uses it.
     const BATCHED_SPECULAR: bool = false;
 
+    /// True when the lobe (in its current variant) has a lane form ([`simd::LaneLobe`]) and
+    /// [`Lobe::eval_lanes`] runs it.
+    fn has_lanes(&self) -> bool {
+        false
+    }
+
+    /// `f_r` over SoA pairs by the lobe's lane form: a lobe with one forwards to
+    /// [`simd::drive`] and returns true; false (the default) makes [`Model`] use the scalar
+    /// `eval`.
+    fn eval_lanes<T: Elem>(
+        &self,
+        albedo: &Albedo,
+        level: Level,
+        pairs: &PairsSoa<T>,
+        out: &mut RgbSoa<T>,
+    ) -> bool {
+        let _ = (albedo, level, pairs, out);
+        false
+    }
+
     /// `out[k] = specular(pairs[k])`, bit for bit, over one chunk of the batch loop.
     #[inline]
     fn specular_chunk(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
@@ -331,6 +383,24 @@ impl<L: Lobe> Model<L> {
         } else {
             s / (d + s)
         }
+    }
+
+    /// The albedos as the vector path applies them.
+    fn albedo(&self) -> Albedo {
+        Albedo {
+            kd: self.kd,
+            ks: self.ks,
+            has_kd: self.lobe.has_kd(),
+            has_ks: self.lobe.has_ks(),
+        }
+    }
+
+    /// The SoA batch at `level`: the lobe's lane form, or the scalar `eval` per pair.
+    fn soa_at<T: Elem>(&self, level: Level, pairs: &PairsSoa<T>, out: &mut RgbSoa<T>) {
+        if level != Level::Scalar && self.lobe.eval_lanes(&self.albedo(), level, pairs, out) {
+            return;
+        }
+        simd::scalar(|wi, wo| self.eval_inline(wi, wo), pairs, out);
     }
 
     #[inline(always)]
@@ -492,9 +562,50 @@ impl<L: Lobe> Brdf for Model<L> {
             });
     }
 
+    fn eval_soa_at(&self, level: Level, pairs: &PairsSoa<f64>, out: &mut RgbSoa<f64>) {
+        self.soa_at(level, pairs, out);
+    }
+
+    fn eval_f32_at(&self, level: Level, pairs: &PairsSoa<f32>, out: &mut RgbSoa<f32>) {
+        self.soa_at(level, pairs, out);
+    }
+
+    fn simd_path(&self) -> bool {
+        self.lobe.has_lanes()
+    }
+
     fn clone_box(&self) -> Box<dyn Brdf> {
         Box::new(self.clone())
     }
+}
+
+/// The two [`Lobe`] methods of a lobe that implements [`simd::LaneLobe`]: `has_lanes` true
+/// (or the given condition on `self`) and `eval_lanes` through [`simd::drive`].
+#[macro_export]
+macro_rules! lane_lobe_methods {
+    () => {
+        $crate::lane_lobe_methods!(|_s| true);
+    };
+    (|$s:ident| $cond:expr) => {
+        fn has_lanes(&self) -> bool {
+            let $s = self;
+            $cond
+        }
+
+        fn eval_lanes<T: $crate::simd::Elem>(
+            &self,
+            albedo: &$crate::simd::Albedo,
+            level: $crate::simd::Level,
+            pairs: &$crate::simd::PairsSoa<T>,
+            out: &mut $crate::simd::RgbSoa<T>,
+        ) -> bool {
+            if !self.has_lanes() {
+                return false;
+            }
+            $crate::simd::drive(self, albedo, level, pairs, out);
+            true
+        }
+    };
 }
 
 /// `set_params` of a source without parameters (measured data): only the empty vector.

@@ -61,6 +61,7 @@ use super::params::{ChoiceSpec, ParamSpec, Scale};
 use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
+use crate::simd::{LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::DVec3;
 use std::f64::consts::{FRAC_1_PI, FRAC_PI_2, PI};
@@ -208,6 +209,8 @@ impl OrenNayar {
 }
 
 impl Lobe for OrenNayar {
+    crate::lane_lobe_methods!(|s| s.variant == OrenNayarVariant::Qualitative);
+
     fn info(&self) -> ModelInfo {
         let (variant, claims) = match self.variant {
             OrenNayarVariant::Qualitative => (None, Claims::RECIPROCAL),
@@ -271,6 +274,24 @@ impl Lobe for OrenNayar {
     #[inline]
     fn specular(&self, _wi: DVec3, _wo: DVec3) -> Rgb {
         Rgb::ZERO
+    }
+}
+
+/// The lane form of the qualitative variant (the others have none: [`Lobe::has_lanes`]).
+impl LaneLobe for OrenNayar {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let s = wi.x * wo.x + wi.y * wo.y;
+        let t = wi.z.max(wo.z).max(R::splat_per(
+            f64::MIN_POSITIVE,
+            f64::from(f32::MIN_POSITIVE),
+        ));
+        let diffuse =
+            R::splat(FRAC_1_PI) * (R::splat(self.a) + R::splat(self.b) * s.max(R::splat(0.0)) / t);
+        Terms {
+            diffuse,
+            specular: R::splat(0.0),
+        }
     }
 }
 

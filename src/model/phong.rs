@@ -38,6 +38,7 @@ use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
 use crate::geometry::{guard_cos, mirror, orthonormal_basis};
+use crate::simd::{self, LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
@@ -87,6 +88,8 @@ pub fn cosine_power_pdf(cos_alpha: f64, n: f64) -> f64 {
 }
 
 impl Lobe for Phong {
+    crate::lane_lobe_methods!();
+
     fn info(&self) -> ModelInfo {
         let (variant, claims) = match self.variant {
             PhongVariant::Modified => (None, Claims::BOTH),
@@ -144,6 +147,26 @@ impl Lobe for Phong {
             return 0.0;
         }
         cosine_power_pdf(wi.dot(mirror(wo)), self.n)
+    }
+}
+
+impl LaneLobe for Phong {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let m = V3 {
+            x: -wi.x,
+            y: -wi.y,
+            z: wi.z,
+        };
+        let lobe = m.dot(wo).max(R::splat(0.0)).pow(R::splat(self.n));
+        let specular = match self.variant {
+            PhongVariant::Modified => R::splat((self.n + 2.0) / (2.0 * PI)) * lobe,
+            PhongVariant::Lecture => lobe / simd::guard_cos(wi.z),
+        };
+        Terms {
+            diffuse: R::splat(std::f64::consts::FRAC_1_PI),
+            specular,
+        }
     }
 }
 

@@ -58,6 +58,7 @@ use super::registry::ModelEntry;
 use super::{Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
 use crate::geometry::guard_cos;
+use crate::simd::{self, LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
@@ -115,6 +116,8 @@ impl Ward {
 }
 
 impl Lobe for Ward {
+    crate::lane_lobe_methods!();
+
     fn info(&self) -> ModelInfo {
         let (variant, claims) = match (self.variant, self.isotropic) {
             (WardVariant::Bounded, false) => (None, Claims::BOTH),
@@ -245,6 +248,33 @@ impl Lobe for Ward {
         // wo·h = |wi + wo| / 2. For opposite grazing directions and α far below the fitter's
         // range the density genuinely exceeds f64; saturate instead of returning ∞.
         (self.pdf_h(s / len) / (2.0 * len)).min(f64::MAX)
+    }
+}
+
+impl LaneLobe for Ward {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let zero = R::splat(0.0);
+        let h = wi.add(wo);
+        let hz2 = (h.z * h.z).max(R::splat_per(1e-300, f64::from(f32::MIN_POSITIVE)));
+        let (sx, sy) = (h.x / R::splat(self.alpha_x), h.y / R::splat(self.alpha_y));
+        let e = (-(sx * sx + sy * sy) / hz2).exp();
+        let specular = match self.variant {
+            WardVariant::Bounded => {
+                let f = h.length_squared() / hz2 * e
+                    / (hz2 * R::splat(PI) * R::splat(self.alpha_x) * R::splat(self.alpha_y));
+                R::select(e.eq(zero), zero, f)
+            }
+            WardVariant::Original => {
+                e / (R::splat(4.0 * PI * self.alpha_x * self.alpha_y)
+                    * simd::guard_cos(wi.z).sqrt()
+                    * simd::guard_cos(wo.z).sqrt())
+            }
+        };
+        Terms {
+            diffuse: R::splat(std::f64::consts::FRAC_1_PI),
+            specular,
+        }
     }
 }
 
