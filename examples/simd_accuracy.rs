@@ -37,7 +37,7 @@ fn f64_row(model: &dyn Brdf, level: Level, pairs: &[[DVec3; 2]]) -> (f64, f64) {
     for (i, [wi, wo]) in pairs.iter().enumerate() {
         let want = model.eval(*wi, *wo).to_array();
         let got = out.get(i).to_array();
-        d.extend((0..3).map(|c| ulps(got[c], want[c])));
+        d.extend(got.into_iter().zip(want).map(|(g, w)| ulps(g, w)));
     }
     stats(d)
 }
@@ -53,11 +53,11 @@ fn f32_row(model: &dyn Brdf, pairs: &[[DVec3; 2]]) -> (f64, f64, usize) {
         let [wi, wo] = soa.pair(i);
         let want = model.eval(wi, wo).to_array();
         let got = out.get(i).to_array();
-        for c in 0..3 {
-            if !got[c].is_finite() {
+        for (g, w) in got.into_iter().zip(want) {
+            if !g.is_finite() {
                 bad += 1;
-            } else if want[c].abs() > f64::from(f32::MIN_POSITIVE) && want[c].is_finite() {
-                rel.push((got[c] - want[c]).abs() / want[c].abs());
+            } else if w.abs() > f64::from(f32::MIN_POSITIVE) && w.is_finite() {
+                rel.push((g - w).abs() / w.abs());
             }
         }
     }

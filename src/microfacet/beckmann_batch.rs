@@ -14,8 +14,9 @@
 //! | `smith-rational` | `(n_i/d_i)(n_o/d_o)/4`, Walter's G1 over cos θ | likewise |
 //!
 //! The `exp` is [`super::fast_exp::exp`] (≤ 2 ulp, plain arithmetic). The batch is
-//! compiled three times, for AVX-512, AVX2 and the baseline (SSE2), and the widest the CPU
-//! has is chosen at run time: no `target-cpu` is needed to build, and since Rust never fuses
+//! compiled three times, for AVX-512, AVX2 and the baseline (SSE2), and the level of
+//! [`crate::simd::level`] (the widest the CPU has, or narrower by `BRDFKIT_SIMD`) is chosen at
+//! run time: no `target-cpu` is needed to build, and since Rust never fuses
 //! a multiply and an add on its own, all three give the same bits as the scalar
 //! [`BeckmannFused::eval`].
 //!
@@ -194,21 +195,21 @@ impl BeckmannFused {
     /// `out[k] = Rgb::splat(self.eval(pairs[k]))` with the widest vector unit the CPU has.
     pub fn eval_into(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
         assert_eq!(pairs.len(), out.len(), "eval_into: lengths differ");
+        // The level of the vector path (`BRDFKIT_SIMD`, capped at what the CPU has), so one
+        // variable forces every batch kernel; all levels give the same bits.
         #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-                && std::arch::is_x86_feature_detected!("avx512vl")
-            {
-                // SAFETY: the CPU has the features the function is compiled for.
+        match crate::simd::level() {
+            crate::simd::Level::Avx512 => {
+                // SAFETY: the level is capped at the detected one, so the CPU has AVX-512.
                 unsafe { self.eval_into_avx512(pairs, out) };
                 return;
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: as above.
+            crate::simd::Level::Avx2 => {
+                // SAFETY: as above, AVX2.
                 unsafe { self.eval_into_avx2(pairs, out) };
                 return;
             }
+            _ => {}
         }
         self.eval_into_body(pairs, out);
     }

@@ -241,7 +241,7 @@ impl LaneLobe for AshikhminShirley {
     fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
         let (zero, one) = (R::splat(0.0), R::splat(1.0));
         let (s, len) = simd::half_sum(wi, wo);
-        let h = s.div(len);
+        let h = s.div_by(len);
         let h_dot_wi = R::splat(0.5) * len;
         let (x2, y2) = (h.x * h.x, h.y * h.y);
         let s2 = x2 + y2;

@@ -169,7 +169,7 @@ impl LaneLobe for Ggx {
     #[inline(always)]
     fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
         let (zero, one) = (R::splat(0.0), R::splat(1.0));
-        let s = wi.add(wo);
+        let s = wi.plus(wo);
         // glam's try_normalize: h = s · (1/|s|), none (f = 0) unless 1/|s| is finite and > 0.
         let rcp = one / s.length_squared().sqrt();
         let normal = rcp.gt(zero) & rcp.lt(R::splat(f64::INFINITY));

@@ -255,7 +255,7 @@ impl LaneLobe for Ward {
     #[inline(always)]
     fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
         let zero = R::splat(0.0);
-        let h = wi.add(wo);
+        let h = wi.plus(wo);
         let hz2 = (h.z * h.z).max(R::splat_per(1e-300, f64::from(f32::MIN_POSITIVE)));
         let (sx, sy) = (h.x / R::splat(self.alpha_x), h.y / R::splat(self.alpha_y));
         let e = (-(sx * sx + sy * sy) / hz2).exp();

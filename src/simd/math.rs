@@ -22,6 +22,8 @@ const SHIFTER: f64 = 6_755_399_441_055_744.0;
 const SHIFTER_F32: f32 = 12_582_912.0;
 
 /// `ln(x)` for f64 within 1 ulp, branch-free (selects only).
+// The coefficients are musl's (fdlibm's) literals as published.
+#[allow(clippy::excessive_precision)]
 #[inline(always)]
 #[must_use]
 pub fn ln(x: f64) -> f64 {
@@ -58,10 +60,8 @@ pub fn ln(x: f64) -> f64 {
     let v = if x == 0.0 { f64::NEG_INFINITY } else { v };
     let v = if x < 0.0 { f64::NAN } else { v };
     let v = if x == f64::INFINITY { f64::INFINITY } else { v };
-    // NaN stays NaN (every comparison above is false for it; x ≠ x picks it up).
-    #[allow(clippy::eq_op)]
-    let nan = x != x;
-    if nan {
+    // NaN stays NaN (every comparison above is false for it).
+    if x.is_nan() {
         x
     } else {
         v
@@ -69,6 +69,7 @@ pub fn ln(x: f64) -> f64 {
 }
 
 /// `exp(x)` for f32 within 1.5 ulp; `x < −104` and NaN give 0, `x > 88.72` is clamped.
+#[allow(clippy::excessive_precision)]
 #[inline(always)]
 #[must_use]
 pub fn exp_f32(x: f32) -> f32 {
@@ -105,6 +106,8 @@ fn pow2_f32(k: f32) -> f32 {
 }
 
 /// `ln(x)` for f32 within 1 ulp, branch-free (musl's logf).
+// The coefficients are musl's literals as published.
+#[allow(clippy::excessive_precision)]
 #[inline(always)]
 #[must_use]
 pub fn ln_f32(x: f32) -> f32 {
@@ -134,9 +137,7 @@ pub fn ln_f32(x: f32) -> f32 {
     let v = if x == 0.0 { f32::NEG_INFINITY } else { v };
     let v = if x < 0.0 { f32::NAN } else { v };
     let v = if x == f32::INFINITY { f32::INFINITY } else { v };
-    #[allow(clippy::eq_op)]
-    let nan = x != x;
-    if nan {
+    if x.is_nan() {
         x
     } else {
         v
@@ -213,6 +214,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::excessive_precision)]
     fn the_check_catches_a_short_ln_polynomial() {
         // Dropping LG7 (the top term) is off by more than 1 ulp near m = √2: the bound above
         // would fail for it.

@@ -324,8 +324,8 @@ macro_rules! lane_binop {
             #[inline(always)]
             fn $f(self, o: Self) -> Self {
                 let mut r = self.0;
-                for i in 0..N {
-                    r[i] = r[i] $op o.0[i];
+                for (a, b) in r.iter_mut().zip(o.0) {
+                    *a = *a $op b;
                 }
                 Lanes(r)
             }
@@ -356,8 +356,8 @@ macro_rules! mask_binop {
             #[inline(always)]
             fn $f(self, o: Self) -> Self {
                 let mut r = self.0;
-                for i in 0..N {
-                    r[i] = r[i] $op o.0[i];
+                for (a, b) in r.iter_mut().zip(o.0) {
+                    *a = *a $op b;
                 }
                 Mask(r)
             }
@@ -380,12 +380,8 @@ impl<T: Elem, const N: usize> Lanes<T, N> {
     #[inline(always)]
     fn cmp(self, o: Self, f: impl Fn(T, T) -> bool) -> Mask<T, N> {
         let mut r = [T::ZERO_BITS; N];
-        for i in 0..N {
-            r[i] = if f(self.0[i], o.0[i]) {
-                T::ONES_BITS
-            } else {
-                T::ZERO_BITS
-            };
+        for ((m, a), b) in r.iter_mut().zip(self.0).zip(o.0) {
+            *m = if f(a, b) { T::ONES_BITS } else { T::ZERO_BITS };
         }
         Mask(r)
     }
@@ -433,15 +429,14 @@ impl<T: Elem, const N: usize> Real for Lanes<T, N> {
         self.cmp(o, |a, b| a > b)
     }
     #[inline(always)]
-    #[allow(clippy::float_cmp)]
     fn eq(self, o: Self) -> Mask<T, N> {
         self.cmp(o, |a, b| a == b)
     }
     #[inline(always)]
     fn select(m: Mask<T, N>, a: Self, b: Self) -> Self {
         let mut r = a.0;
-        for i in 0..N {
-            r[i] = T::from_bits((m.0[i] & a.0[i].to_bits()) | (!m.0[i] & b.0[i].to_bits()));
+        for ((v, m), b) in r.iter_mut().zip(m.0).zip(b.0) {
+            *v = T::from_bits((m & v.to_bits()) | (!m & b.to_bits()));
         }
         Lanes(r)
     }
@@ -463,7 +458,7 @@ impl<R: Real> V3<R> {
     /// `self + o`.
     #[inline(always)]
     #[must_use]
-    pub fn add(self, o: Self) -> Self {
+    pub fn plus(self, o: Self) -> Self {
         V3 {
             x: self.x + o.x,
             y: self.y + o.y,
@@ -485,7 +480,7 @@ impl<R: Real> V3<R> {
     /// `self / s` per component.
     #[inline(always)]
     #[must_use]
-    pub fn div(self, s: R) -> Self {
+    pub fn div_by(self, s: R) -> Self {
         V3 {
             x: self.x / s,
             y: self.y / s,
@@ -508,13 +503,13 @@ pub fn guard_cos<R: Real>(c: R) -> R {
 /// underflows.
 #[inline(always)]
 pub fn half_sum<R: Real>(wi: V3<R>, wo: V3<R>) -> (V3<R>, R) {
-    let s = wi.add(wo);
+    let s = wi.plus(wo);
     let len2 = s.length_squared();
     let mut len = len2.sqrt();
     let small = len2.le(R::splat_per(1e-280, 1e-30));
     if R::any(small) {
         let m = s.x.abs().max(s.y.abs().max(s.z.abs()));
-        len = R::select(small, m * s.div(m).length_squared().sqrt(), len);
+        len = R::select(small, m * s.div_by(m).length_squared().sqrt(), len);
     }
     (s, len)
 }
@@ -703,12 +698,14 @@ pub fn scalar<T: Elem>(
     out: &mut RgbSoa<T>,
 ) {
     par_chunks(pairs, out, |wi, wo, [r, g, b]| {
-        for i in 0..r.len() {
-            let v = |a: [&[T]; 3]| DVec3::new(a[0][i].to_f64(), a[1][i].to_f64(), a[2][i].to_f64());
-            let f = eval(v(wi), v(wo));
-            r[i] = T::from_f64(f.x);
-            g[i] = T::from_f64(f.y);
-            b[i] = T::from_f64(f.z);
+        let v = |a: [&[T]; 3], i: usize| {
+            DVec3::new(a[0][i].to_f64(), a[1][i].to_f64(), a[2][i].to_f64())
+        };
+        for (i, ((r, g), b)) in r.iter_mut().zip(g.iter_mut()).zip(b.iter_mut()).enumerate() {
+            let f = eval(v(wi, i), v(wo, i));
+            *r = T::from_f64(f.x);
+            *g = T::from_f64(f.y);
+            *b = T::from_f64(f.z);
         }
     });
 }
@@ -812,15 +809,15 @@ fn lanes_eval<L: LaneLobe, R: Real>(
     let t = lobe.terms(wi, wo);
     let above = wi.z.gt(zero) & wo.z.gt(zero);
     let mut f = [zero; 3];
-    for c in 0..3 {
+    for ((out, kd), ks) in f.iter_mut().zip(kd).zip(ks) {
         let mut v = zero;
         if a.has_kd {
-            v = v + kd[c] * t.diffuse;
+            v = v + *kd * t.diffuse;
         }
         if a.has_ks {
-            v = v + ks[c] * t.specular;
+            v = v + *ks * t.specular;
         }
-        f[c] = R::select(above, v, zero);
+        *out = R::select(above, v, zero);
     }
     f
 }

@@ -114,10 +114,10 @@ fn agreement(
     for (i, [wi, wo]) in pairs.iter().enumerate() {
         let want = reference.eval(*wi, *wo).to_array();
         let got = out.get(i).to_array();
-        for c in 0..3 {
-            let u = ulps(got[c], want[c]);
+        for (g, w) in got.into_iter().zip(want) {
+            let u = ulps(g, w);
             worst_ulps = worst_ulps.max(u);
-            worst_ratio = worst_ratio.max(u / allowed(name, want[c], *wi, *wo));
+            worst_ratio = worst_ratio.max(u / allowed(name, w, *wi, *wo));
         }
     }
     (worst_ratio, worst_ulps)
@@ -278,20 +278,14 @@ fn f32_path_is_close_to_f64() {
             let [wi, wo] = soa.pair(i);
             let want = model.eval(wi, wo).to_array();
             let got = out.get(i).to_array();
-            for c in 0..3 {
-                assert!(
-                    got[c].is_finite(),
-                    "{name} {variant:?}: {p:?} gives {}",
-                    got[c]
-                );
-                if want[c].abs() > 1e-30 {
-                    let rel = (got[c] - want[c]).abs() / want[c].abs();
-                    let bound = 1e-5 * (1.0 + want[c].abs().ln().abs());
+            for (g, w) in got.into_iter().zip(want) {
+                assert!(g.is_finite(), "{name} {variant:?}: {p:?} gives {g}");
+                if w.abs() > 1e-30 {
+                    let rel = (g - w).abs() / w.abs();
+                    let bound = 1e-5 * (1.0 + w.abs().ln().abs());
                     assert!(
                         rel <= bound,
-                        "{name} {variant:?}: {p:?}: {} vs {} ({rel:e})",
-                        got[c],
-                        want[c]
+                        "{name} {variant:?}: {p:?}: {g} vs {w} ({rel:e})"
                     );
                 }
             }
