@@ -7,20 +7,9 @@
 
 use brdfkit::check::finite::hard_pairs;
 use brdfkit::geometry::SplitMix64;
-use brdfkit::simd::{Level, PairsSoa, RgbSoa};
+use brdfkit::simd::{ulps, Level, PairsSoa, RgbSoa};
 use brdfkit::{registry, Brdf};
 use glam::DVec3;
-
-fn ulps(got: f64, want: f64) -> f64 {
-    if got == want || (got.abs() < 1e-290 && want.abs() < 1e-290) {
-        return 0.0;
-    }
-    if !got.is_finite() || !want.is_finite() {
-        return f64::INFINITY;
-    }
-    let b = want.abs().to_bits();
-    (got - want).abs() / (f64::from_bits(b + 1) - f64::from_bits(b))
-}
 
 /// Worst and 99th percentile.
 fn stats(mut v: Vec<f64>) -> (f64, f64) {

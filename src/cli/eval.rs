@@ -11,8 +11,10 @@
 //! comma-separated numbers `wi.x,wi.y,wi.z,wo.x,wo.y,wo.z`, unit vectors (length within
 //! [`pairs::UNIT_TOLERANCE`] of 1) in the local frame (normal +z, tangent x); blank lines and lines
 //! starting with `#` are skipped. Directions below the horizon are allowed (f_r = 0). The
-//! batch goes through the model's rayon `eval_batch`. With `--json` the output is one object
-//! with `values: [[r, g, b], ...]` in input order; without, one `r g b` line per pair.
+//! batch goes through the model's rayon `eval_batch`; with `--f32`, through `eval_batch_f32`
+//! (directions rounded to f32, the f32 vector path where the model has one, `BRDFKIT_SIMD`
+//! respected). With `--json` the output is one object with `values: [[r, g, b], ...]` in
+//! input order and `precision` (`f64` or `f32`); without, one `r g b` line per pair.
 
 use super::{emit, variant_name, Status, Usage};
 use brdfkit::data::format::detect;

@@ -141,6 +141,23 @@ pub fn level() -> Level {
     *LEVEL.get_or_init(|| level_from_env().unwrap_or_else(|_| Level::detected()))
 }
 
+/// Distance of `got` from `want` in units of the last place of `want` (the measure of the
+/// vector path's agreement with the scalar `eval`): 0 when equal, and also when both are below
+/// 1e-290 in magnitude (the subnormal tail of an `exp`); infinite when they differ and
+/// either is not finite.
+#[must_use]
+pub fn ulps(got: f64, want: f64) -> f64 {
+    if got == want || (got.abs() < 1e-290 && want.abs() < 1e-290) {
+        return 0.0;
+    }
+    if !got.is_finite() || !want.is_finite() {
+        return f64::INFINITY;
+    }
+    let b = want.abs().to_bits();
+    let ulp = f64::from_bits(b + 1) - f64::from_bits(b);
+    (got - want).abs() / ulp
+}
+
 /// A lane element: f64 or f32.
 pub trait Elem:
     Copy

@@ -7,20 +7,6 @@ use crate::geometry::SplitMix64;
 use crate::model::registry;
 use crate::Brdf;
 
-/// Distance of `got` from `want` in units of the last place of `want`; values below 1e-290
-/// in magnitude (the subnormal tail of an `exp`) count as equal to each other.
-fn ulps(got: f64, want: f64) -> f64 {
-    if got == want || (got.abs() < 1e-290 && want.abs() < 1e-290) {
-        return 0.0;
-    }
-    if !got.is_finite() || !want.is_finite() {
-        return f64::INFINITY;
-    }
-    let b = want.abs().to_bits();
-    let ulp = f64::from_bits(b + 1) - f64::from_bits(b);
-    (got - want).abs() / ulp
-}
-
 /// Lobes whose lane form has a `pow = exp(n ln x)`: its error is the error of `ln`
 /// (≤ 1 ulp) times `|n ln x|`, the log of the power itself.
 const POW_MODELS: [&str; 5] = [
