@@ -16,6 +16,7 @@ use crate::plot::slice::{slice, SliceOptions};
 use crate::plot::{describe, parse_model_spec, Channel};
 use crate::{registry, Brdf, Rgb};
 use glam::DVec3;
+use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -24,6 +25,11 @@ use std::sync::{Arc, Mutex};
 
 /// The largest request body read (a BRDF descriptor is a few hundred bytes).
 pub const MAX_BODY: usize = 64 * 1024;
+/// The most requests one `POST /api/batch` carries (a redraw sends three per BRDF).
+pub const MAX_BATCH: usize = 64;
+/// The routes a batch may carry: the ones that only evaluate (no job, no file read that the
+/// page has not loaded already).
+const BATCH_ROUTES: [&str; 4] = ["/api/polar", "/api/slice", "/api/albedo", "/api/points"];
 
 /// An HTTP request as the handlers see it.
 #[derive(Clone, Debug, Default)]
@@ -234,6 +240,7 @@ impl App {
                 Err(e) => Err(bad(format!("request body: not JSON: {e}"))),
                 Ok(body) if !body.is_object() => Err(bad("request body: expected a JSON object")),
                 Ok(body) => match route {
+                    "/api/batch" => self.batch(&body),
                     "/api/polar" => self.polar(&body),
                     "/api/slice" => self.slice(&body),
                     "/api/albedo" => self.albedo(&body),
@@ -260,6 +267,68 @@ impl App {
             (_, route) => Err(Fail(404, format!("{}: no such page", excerpt(route)))),
         };
         out.unwrap_or_else(|Fail(status, m)| Response::error(status, &m))
+    }
+
+    /// `{requests: [{route, body}, ...]}` → `{responses: [{status, body}, ...]}` in order: the
+    /// evaluating routes of one redraw in one round trip, run in parallel. A request's own
+    /// error is its entry's status and body; the batch fails only when it is malformed.
+    fn batch(&self, body: &Value) -> Out {
+        let list = body
+            .get("requests")
+            .and_then(Value::as_array)
+            .ok_or_else(|| bad("requests: expected an array of {route, body}"))?;
+        if list.len() > MAX_BATCH {
+            return Err(bad(format!(
+                "requests: {} is over the limit of {MAX_BATCH}",
+                list.len()
+            )));
+        }
+        let mut calls = Vec::with_capacity(list.len());
+        for (k, r) in list.iter().enumerate() {
+            let route = r.get("route").and_then(Value::as_str).ok_or_else(|| {
+                bad(format!(
+                    "requests[{k}].route: expected one of {BATCH_ROUTES:?}"
+                ))
+            })?;
+            if !BATCH_ROUTES.contains(&route) {
+                return Err(bad(format!(
+                    "requests[{k}].route: {} is not one of {BATCH_ROUTES:?}",
+                    excerpt(route)
+                )));
+            }
+            match r.get("body") {
+                Some(b @ Value::Object(_)) => calls.push((route, b)),
+                _ => return Err(bad(format!("requests[{k}].body: expected a JSON object"))),
+            }
+        }
+        let answers: Vec<Response> = calls
+            .par_iter()
+            .map(|&(route, b)| {
+                let out = match route {
+                    "/api/polar" => self.polar(b),
+                    "/api/slice" => self.slice(b),
+                    "/api/albedo" => self.albedo(b),
+                    _ => self.points(b),
+                };
+                out.unwrap_or_else(|Fail(status, m)| Response::error(status, &m))
+            })
+            .collect();
+        // Each answer is already JSON text: spliced in, not parsed and printed again.
+        let mut text = b"{\"responses\":[".to_vec();
+        for (k, a) in answers.iter().enumerate() {
+            if k > 0 {
+                text.push(b',');
+            }
+            text.extend_from_slice(format!("{{\"status\":{},\"body\":", a.status).as_bytes());
+            text.extend_from_slice(&a.body);
+            text.push(b'}');
+        }
+        text.extend_from_slice(b"]}");
+        Ok(Response {
+            status: 200,
+            content_type: "application/json",
+            body: text,
+        })
     }
 
     fn initial(&self) -> Out {
@@ -382,14 +451,16 @@ impl App {
         let theta_o: Vec<f64> = (0..steps)
             .map(|k| 88.0 * k as f64 / (steps - 1) as f64)
             .collect();
-        let mut rgb = Vec::new();
-        let mut err = Vec::new();
-        for &t in &theta_o {
-            let (mean, se) =
-                directional_albedo(b, spherical_direction(t.to_radians(), 0.0), samples, 7);
-            rgb.push(mean.to_array());
-            err.push(se.to_array());
-        }
+        // One angle per task: the albedo is the costliest curve of a redraw, and each angle's
+        // estimate has its own seed, so the split changes no value.
+        let (rgb, err): (Vec<[f64; 3]>, Vec<[f64; 3]>) = theta_o
+            .par_iter()
+            .map(|&t| {
+                let (mean, se) =
+                    directional_albedo(b, spherical_direction(t.to_radians(), 0.0), samples, 7);
+                (mean.to_array(), se.to_array())
+            })
+            .unzip();
         let lum: Vec<f64> = rgb
             .iter()
             .map(|v| Channel::Luminance.of(Rgb::from_array(*v)))

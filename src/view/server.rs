@@ -2,15 +2,16 @@
 //! httparse and handed to [`App::handle`]. Headers are read up to [`MAX_HEAD`] bytes and a
 //! body only when its declared length is within [`MAX_BODY`], so no request costs more
 //! memory than that; a malformed or oversized request gets a 4xx JSON answer (or, for bytes
-//! that are not HTTP, a 400) and the connection is closed. SIGINT and SIGTERM set a flag the
-//! accept loop polls, so Ctrl-C ends the server cleanly.
+//! that are not HTTP, a 400) and the connection is closed. SIGINT and SIGTERM set a flag; a
+//! watcher thread that sees it connects once to the listener, so the blocking accept wakes and
+//! the loop ends: Ctrl-C stops the server cleanly, and no request waits for a polling tick.
 //!
 //! Not tiny_http: its 0.12 drains an unread body into a buffer of the *declared*
 //! Content-Length, so one request declaring 1 TB aborted the process (tests/view.rs).
 
 use super::api::{App, Request, Response, MAX_BODY};
 use crate::error::{Error, Result};
-use std::io::{ErrorKind, Read, Write};
+use std::io::{Read, Write};
 use std::net::{Ipv4Addr, SocketAddr, TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -24,6 +25,8 @@ pub const MAX_CONNECTIONS: usize = 32;
 const DRAIN_LIMIT: usize = 1 << 20;
 /// How long a client may take to send its request or read the answer.
 const IO_TIMEOUT: Duration = Duration::from_secs(10);
+/// How often the watcher looks at the stop flag.
+const STOP_TICK: Duration = Duration::from_millis(50);
 
 /// A bound server, not yet serving.
 pub struct Server {
@@ -38,10 +41,6 @@ impl Server {
         let listener =
             TcpListener::bind((Ipv4Addr::LOCALHOST, port)).map_err(|e| Error::io(&what, e))?;
         let addr = listener.local_addr().map_err(|e| Error::io(&what, e))?;
-        // Non-blocking accepts, so the loop sees the stop flag.
-        listener
-            .set_nonblocking(true)
-            .map_err(|e| Error::io(&what, e))?;
         Ok(Server { listener, addr })
     }
 
@@ -61,9 +60,27 @@ impl Server {
     /// [`MAX_CONNECTIONS`]).
     pub fn serve(&self, app: &Arc<App>, stop: &AtomicBool) {
         let open = Arc::new(AtomicUsize::new(0));
+        let done = AtomicBool::new(false);
+        std::thread::scope(|scope| {
+            // The watcher: accept blocks (an accept that polled would delay every request by up
+            // to its tick), so a stop is delivered as one connection of our own.
+            scope.spawn(|| {
+                while !stop.load(Ordering::Relaxed) && !done.load(Ordering::Relaxed) {
+                    std::thread::sleep(STOP_TICK);
+                }
+                let _ = TcpStream::connect_timeout(&self.addr, Duration::from_secs(1));
+            });
+            self.accept_until(app, stop, &open);
+            done.store(true, Ordering::Relaxed);
+        });
+    }
+
+    fn accept_until(&self, app: &Arc<App>, stop: &AtomicBool, open: &Arc<AtomicUsize>) {
         while !stop.load(Ordering::Relaxed) {
             match self.listener.accept() {
+                Ok((stream, _)) if stop.load(Ordering::Relaxed) => drop(stream),
                 Ok((stream, _)) => {
+                    let _ = stream.set_nodelay(true);
                     if open.fetch_add(1, Ordering::AcqRel) >= MAX_CONNECTIONS {
                         open.fetch_sub(1, Ordering::AcqRel);
                         continue;
@@ -75,18 +92,15 @@ impl Server {
                         open.fetch_sub(1, Ordering::AcqRel);
                     });
                 }
-                Err(e) if e.kind() == ErrorKind::WouldBlock => {
-                    std::thread::sleep(Duration::from_millis(20));
-                }
-                // A connection reset before it was accepted ends that connection only.
-                Err(_) => std::thread::sleep(Duration::from_millis(20)),
+                // A connection reset before it was accepted ends that connection only (the
+                // pause keeps a persistent error, such as too many open files, from spinning).
+                Err(_) => std::thread::sleep(Duration::from_millis(5)),
             }
         }
     }
 }
 
 fn serve_connection(app: &App, mut stream: TcpStream) {
-    let _ = stream.set_nonblocking(false);
     let _ = stream.set_read_timeout(Some(IO_TIMEOUT));
     let _ = stream.set_write_timeout(Some(IO_TIMEOUT));
     let response = match read_request(&mut stream) {

@@ -612,3 +612,87 @@ fn the_dfg_route_is_the_baked_table() {
     assert_eq!(beckmann["model"], "beckmann");
     assert_ne!(beckmann["data"], v["data"]);
 }
+
+#[test]
+fn a_batch_answers_each_request_as_its_own_route_would() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = samples_file(dir.path(), "s.json");
+    let app = app_in(dir.path(), &[]);
+    let brdf = ggx(json!({ "alpha_x": 0.3, "alpha_y": 0.3 }));
+    let polar = json!({ "brdf": brdf, "theta_i": 30.0, "phi_i": 10.0 });
+    let albedo = json!({ "brdf": brdf, "steps": 5, "samples": 64 });
+    let slice = json!({ "brdf": brdf, "resolution": 8 });
+    let points = json!({ "file": file.file_name().unwrap().to_str().unwrap(), "theta_i": 30.0 });
+    // One request that fails on its own: its entry says so, the others are answered.
+    let broken = json!({ "brdf": ggx(json!({ "alpha_x": -1.0 })), "theta_i": 30.0 });
+    let calls = [
+        ("/api/polar", &polar),
+        ("/api/albedo", &albedo),
+        ("/api/slice", &slice),
+        ("/api/points", &points),
+        ("/api/polar", &broken),
+    ];
+    let requests: Vec<Value> = calls
+        .iter()
+        .map(|(route, body)| json!({ "route": route, "body": body }))
+        .collect();
+    let got = ok(
+        &app,
+        &Request::post("/api/batch", &json!({ "requests": requests })),
+    );
+    let answers = got["responses"].as_array().unwrap();
+    assert_eq!(answers.len(), calls.len());
+    for ((route, body), a) in calls.iter().zip(answers) {
+        let alone = app.handle(&Request::post(route, body));
+        assert_eq!(a["status"], u64::from(alone.status), "{route}");
+        // The same answer, to the bit (the albedo's angles run in parallel, each with its seed).
+        assert_eq!(a["body"], alone.value(), "{route}");
+    }
+    let status = answers[4]["status"].as_u64().unwrap();
+    assert!((400..500).contains(&status), "{}", answers[4]);
+    assert!(answers[4]["body"]["error"]
+        .as_str()
+        .unwrap()
+        .contains("alpha_x"));
+    // The batch is not a mix-up of routes: swapping two bodies changes the answers.
+    let swapped = json!({ "requests": [
+        { "route": "/api/albedo", "body": slice }, { "route": "/api/slice", "body": albedo },
+    ] });
+    let s = ok(&app, &Request::post("/api/batch", &swapped));
+    assert_ne!(s["responses"][1]["body"], answers[2]["body"]);
+}
+
+#[test]
+fn malformed_batches_are_refused_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let app = app_in(dir.path(), &[]);
+    let body = json!({ "brdf": ggx(json!({})) });
+    let many: Vec<Value> = (0..=MAX_BATCH)
+        .map(|_| json!({ "route": "/api/albedo", "body": body }))
+        .collect();
+    for (req, want) in [
+        (json!({}), "requests: expected an array"),
+        (json!({ "requests": 3 }), "requests: expected an array"),
+        (
+            json!({ "requests": [{ "body": body }] }),
+            "requests[0].route",
+        ),
+        (
+            json!({ "requests": [{ "route": "/api/fit", "body": body }] }),
+            "requests[0].route: /api/fit is not one of",
+        ),
+        (
+            json!({ "requests": [{ "route": "/api/batch", "body": {} }] }),
+            "is not one of",
+        ),
+        (
+            json!({ "requests": [{ "route": "/api/polar", "body": [1] }] }),
+            "requests[0].body: expected a JSON object",
+        ),
+        (json!({ "requests": many }), "over the limit of 64"),
+    ] {
+        let (status, m) = refused(&app, &Request::post("/api/batch", &req));
+        assert_eq!(status, 400, "{req}: {m}");
+        assert!(m.contains(want), "{req}: {m}");
+    }
+}
