@@ -190,6 +190,52 @@ def fit_the_measured_file(browser, n):
     return settled(browser, n)
 
 
+@pytest.fixture(scope="module")
+def merl_server():
+    """`brdfkit view 'ggx alpha=0.3'` in a folder holding a MERL-size table (m.binary, a
+    synthetic GGX α = 0.2 in the MERL binary format, 1 096 216 bins); its URL."""
+    cwd = tempfile.mkdtemp(prefix="brdfkit-view-merl-")
+    subprocess.run([str(BIN), "synth", "ggx", "-p", "alpha=0.2", "--pattern", "merl", "-o", "m.binary"],
+                   cwd=cwd, check=True, capture_output=True)
+    assert os.path.getsize(Path(cwd) / "m.binary") == 34992012
+    proc = subprocess.Popen([str(BIN), "view", "ggx alpha=0.3"], cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    url = proc.stdout.readline().strip()
+    assert url.startswith("http://127.0.0.1:"), url
+    yield url
+    proc.send_signal(2)
+    assert proc.wait(timeout=20) == 0, proc.stderr.read()
+    shutil.rmtree(cwd)
+
+
+def test_a_merl_size_table_loads_and_is_drawn(merl_server, browser):
+    """The time from the page's "add" to the server's answer and to the redraw that shows
+    the table (its curves, slice and albedo from the table, its points near θi), reported."""
+    browser.get(merl_server)
+    n = settled(browser)
+    browser.find_element(By.ID, "add-file").send_keys("m.binary")
+    browser.find_element(By.ID, "add-file-btn").click()
+    WebDriverWait(browser, 60).until(lambda d: d.execute_script("return window.brdfkitView.state.brdfs.length") == 2)
+    settled(browser, n)
+    WebDriverWait(browser, 60).until(lambda d: d.execute_script("const l = window.brdfkitView.lastLoad(); return l && l.drawn_ms !== null;"))
+    load = browser.execute_script("return window.brdfkitView.lastLoad();")
+    polar = browser.execute_script("return window.brdfkitView.polarData();")
+    measured = [p for p in polar if p["desc"].get("file")]
+    assert len(measured) == 1, [p["desc"] for p in polar]
+    # Its curves are the table's: GGX α = 0.2 peaks in the mirror direction, above α = 0.3's.
+    peaks = [max(p["planes"]["incidence"]["lum"]) for p in polar]
+    assert peaks[1] > 1.5 * peaks[0], peaks
+    points = browser.execute_script("return window.brdfkitView.pointsData();")
+    assert len(points) == 1 and len(points[0]["planes"]["incidence"]["theta_o"]) > 10, points
+    result = {"what": "page's add of a MERL-size table (34 992 012 bytes) to the server's answer and to its first redraw done",
+              **load, "load_average": Path("/proc/loadavg").read_text().split()[:3]}
+    TIMING.parent.mkdir(parents=True, exist_ok=True)
+    (TIMING.parent / "view-merl-load.json").write_text(json.dumps(result, indent=1) + "\n")
+    print(f"\nMERL-size table: answered in {load['answer_ms']:.0f} ms, drawn in {load['drawn_ms']:.0f} ms, "
+          f"load {result['load_average']}")
+    assert severe(browser) == []
+
+
 def test_a_measured_file_shows_its_points_and_a_fit_of_it_appears(server, browser):
     browser.get(server)
     n = add_the_measured_file(browser, settled(browser))
@@ -253,7 +299,7 @@ def test_the_lit_sphere_matches_a_cpu_evaluation(server, browser):
     browser.get(server)
     n = settled(browser)
     before = browser.execute_script("return window.brdfkitView.spherePixels();")
-    assert before["desc"]["model"] == "ggx" and before["env"] is False
+    assert before["desc"]["model"] == "ggx" and before["env"] == "none"
     got, want = sphere_reference(before)
     err = np.abs(got - want)
     print(f"\nsphere vs CPU, {len(got)} pixels: max {err.max():.3f} of 255, "
@@ -303,6 +349,7 @@ def test_the_lit_sphere_of_phong_at_a_large_exponent(server, browser):
 
 
 def test_the_environment_lights_the_sphere(server, browser):
+    from selenium.webdriver.support.ui import Select
     browser.get(server)
     n = settled(browser)
     browser.execute_script("const e = document.getElementById('irradiance'); e.value = '0'; "
@@ -311,15 +358,70 @@ def test_the_environment_lights_the_sphere(server, browser):
     dark = browser.execute_script("return window.brdfkitView.spherePixels();")
     got, want = sphere_reference(dark)
     assert got.max() == 0 and want.max() == 0
-    browser.find_element(By.ID, "env").click()
+    Select(browser.find_element(By.ID, "env")).select_by_value("sky")
     settled(browser, n)
     lit = browser.execute_script("return window.brdfkitView.spherePixels();")
-    assert lit["env"] is True
+    assert lit["env"] == "sky"
     got, _ = sphere_reference(lit)
     # GGX α = 0.3, kd = 0, ks = 1: the split sum alone lights every sampled pixel.
     assert got.min() > 10, got.min()
     assert severe(browser) == []
     browser.find_element(By.ID, "sphere").screenshot(str(GALLERY / "viewer-sphere-env.png"))
+
+
+def albedo_of(url, brdf, samples=65536):
+    """The server's directional albedo of `brdf` (luminance) at θo = 0°, 1°, ..., 88°."""
+    import urllib.request
+    req = urllib.request.Request(url + "api/albedo", method="POST", headers={"Content-Type": "application/json"},
+                                 data=json.dumps({"brdf": brdf, "steps": 89, "samples": samples}).encode())
+    with urllib.request.urlopen(req, timeout=60) as r:
+        a = json.load(r)
+    return np.array(a["theta_o"]), np.array(a["lum"])
+
+
+def test_the_white_furnace_shows_the_directional_albedo(server, browser):
+    """Under radiance 1 everywhere (and no point light) the split sum gives each pixel
+    kd + ks (A + B) of the DFG table at its N·V, which is the model's directional albedo
+    there (GGX, α = 0.8): compared with the CPU's importance-sampled albedo (65 536 samples per angle), in
+    8-bit sRGB steps. The tolerance (2 steps) covers the 8-bit rounding (0.5), the 32 × 32
+    table's bilinear interpolation and half floats, and its 256 samples per texel; a
+    roughness read at α instead of √α (the usual slip) misses by more, so the check can fail."""
+    from selenium.webdriver.support.ui import Select
+    browser.get(server)
+    n = settled(browser)
+    browser.execute_script("const e = document.getElementById('irradiance'); e.value = '0'; "
+                           "e.dispatchEvent(new Event('change'));")
+    n = settled(browser, n)
+    # A rough GGX (α = 0.8), whose albedo falls from 0.8 to 0.5 towards grazing.
+    for name in ("alpha_x", "alpha_y"):
+        entry = browser.find_element(By.CSS_SELECTOR, f'#brdfs > li:first-child input[data-param-entry="{name}"]')
+        browser.execute_script("arguments[0].value = '0.8'; arguments[0].dispatchEvent(new Event('change'));", entry)
+        n = settled(browser, n)
+    Select(browser.find_element(By.ID, "env")).select_by_value("white")
+    settled(browser, n)
+    px = browser.execute_script("return window.brdfkitView.spherePixels();")
+    assert px["env"] == "white" and px["desc"]["model"] == "ggx", px["desc"]
+    assert px["desc"]["params"]["alpha_x"] == 0.8 and px["desc"]["params"]["alpha_y"] == 0.8, px["desc"]
+    w, h = px["width"], px["height"]
+    rgba = np.frombuffer(base64.b64decode(px["rgba_base64"]), dtype=np.uint8).reshape(h, w, 4)
+    j, i = np.mgrid[2:h:5, 2:w:5]
+    p = np.stack([2 * (i + 0.5) / w - 1, 2 * (j + 0.5) / h - 1], axis=-1).reshape(-1, 2)
+    keep = (p ** 2).sum(1) < 0.95 ** 2
+    theta = np.degrees(np.arccos(np.sqrt(1 - (p[keep] ** 2).sum(1))))
+    got = rgba[j.reshape(-1)[keep], i.reshape(-1)[keep], :3].astype(float).mean(1)
+    t, lum = albedo_of(server, px["desc"])
+    want = 255 * srgb(np.interp(theta, t, lum))
+    err = np.abs(got - want)
+    alpha = px["desc"]["params"]["alpha_x"]
+    slip = dict(px["desc"], params=dict(px["desc"]["params"], alpha_x=alpha * alpha, alpha_y=alpha * alpha))
+    t2, lum2 = albedo_of(server, slip)
+    wrong = np.abs(got - 255 * srgb(np.interp(theta, t2, lum2)))
+    print(f"\nwhite furnace, ggx alpha = {alpha}: {len(got)} pixels, theta_o up to {theta.max():.1f} deg, "
+          f"albedo {lum.min():.3f}..{lum.max():.3f}; max error {err.max():.2f} steps (median {np.median(err):.2f}); "
+          f"against the albedo at alpha^2: max {wrong.max():.2f}")
+    assert err.max() <= 2.0, err.max()
+    assert wrong.max() > 2.0, wrong.max()
+    assert severe(browser) == []
 
 
 def test_dragging_orbits_the_3d_lobe(server, browser):

@@ -9,9 +9,9 @@ const state = {
   brdfs: [],            // {id, colour, visible, desc, polar, points, albedo}
   selected: null,       // id of the BRDF whose slice is shown
   thetaI: 30, phiI: 0, radial: "linear", quantity: "fr",
-  thetaL: 30, phiL: 45, irradiance: 3.14159, env: false, sphere: null,
+  thetaL: 30, phiL: 45, irradiance: 3.14159, env: "none", sphere: null,
   nextId: 1, seq: 0, running: false, dirty: false,
-  redraws: 0, lastRedrawMs: null, pendingSince: null, redrawTimes: [], redrawPhases: [], slice: null,
+  redraws: 0, lastRedrawMs: null, pendingSince: null, lastLoad: null, loadSince: null, redrawTimes: [], redrawPhases: [], slice: null,
 };
 
 const $ = (id) => document.getElementById(id);
@@ -245,26 +245,45 @@ async function redraw() {
   const common = { theta_i: state.thetaI, phi_i: state.phiI, quantity: state.quantity };
   try {
     const sel = state.brdfs.find((b) => b.id === state.selected && evaluable(b));
-    const jobs = shown.map(async (b) => {
-      const [polar, albedo, points] = await Promise.all([
-        evaluable(b) ? api("/api/polar", { brdf: apiBrdf(b), ...common }) : null,
-        evaluable(b) ? api("/api/albedo", { brdf: apiBrdf(b) }) : null,
-        isModel(b) ? null : api("/api/points", { file: b.desc.file, theta_i: state.thetaI, quantity: state.quantity }),
-      ]);
-      return { b, polar, albedo, points };
-    });
+    // One round trip for everything the curves need, asking only for what changed since it
+    // was last drawn (a slider of one BRDF leaves the others' curves and every albedo but its
+    // own as they were; a θi move leaves every albedo and the slice).
+    const wanted = [];
+    const want = (route, body, done) => {
+      const key = JSON.stringify([route, body]);
+      return { key, route, body, done };
+    };
+    for (const b of shown) {
+      b.want = [];
+      if (evaluable(b)) {
+        b.want.push(want("/api/polar", { brdf: apiBrdf(b), ...common }, (v) => { b.polar = v; }));
+        b.want.push(want("/api/albedo", { brdf: apiBrdf(b) }, (v) => { b.albedo = v; }));
+      }
+      if (!isModel(b)) b.want.push(want("/api/points", { file: b.desc.file, theta_i: state.thetaI, quantity: state.quantity }, (v) => { b.points = v; }));
+      b.have = b.have || {};
+      for (const w of b.want) if (b.have[w.route] !== w.key) wanted.push(w);
+    }
+    const sliceWant = sel ? want("/api/slice", { brdf: apiBrdf(sel) }, (v) => { state.slice = { ...v, colour: sel.colour }; }) : null;
+    if (sliceWant && state.sliceKey !== sliceWant.key) wanted.push(sliceWant);
     // The sphere needs no answer from the server (its shader is cached after the first
     // draw): its GPU work runs while the server evaluates the curves.
     const sphereJob = drawSphere(sel);
-    const sliceJob = sel ? api("/api/slice", { brdf: apiBrdf(sel) }).then((s) => ({ ...s, colour: sel.colour })) : Promise.resolve(null);
-    const [results, slice] = await Promise.all([Promise.all(jobs), sliceJob]);
-    mark("server");
-    for (const r of results) {
-      r.b.polar = r.polar; r.b.albedo = r.albedo; r.b.points = r.points;
-      // A fit keeps saying so after its sliders move.
-      if (r.polar && isModel(r.b)) r.b.desc.label = (r.b.desc.kind === "fit" ? "fit: " : "") + r.polar.label;
+    if (wanted.length) {
+      const { responses } = await api("/api/batch", { requests: wanted.map(({ route, body }) => ({ route, body })) });
+      responses.forEach((r, k) => {
+        if (r.status !== 200) throw new Error(r.body && r.body.error ? r.body.error : `${wanted[k].route}: HTTP ${r.status}`);
+      });
+      responses.forEach((r, k) => wanted[k].done(r.body));
     }
-    state.slice = slice;
+    mark("server");
+    for (const b of shown) {
+      for (const w of b.want) b.have[w.route] = w.key;
+      // A fit keeps saying so after its sliders move.
+      if (b.polar && isModel(b)) b.desc.label = (b.desc.kind === "fit" ? "fit: " : "") + b.polar.label;
+    }
+    if (sliceWant) state.sliceKey = sliceWant.key; else { state.slice = null; state.sliceKey = null; }
+    if (state.slice && sel) state.slice.colour = sel.colour;
+    const slice = state.slice;
     drawPolar(shown);
     drawSlice(slice);
     drawAlbedo(shown);
@@ -285,6 +304,7 @@ async function redraw() {
     status(e.message);
   }
   const ms = performance.now() - t0;
+  if (state.loadSince !== null && t0 >= state.loadSince) { state.lastLoad.drawn_ms = performance.now() - state.loadSince; state.loadSince = null; }
   state.lastRedrawMs = ms;
   state.redrawTimes.push(ms);
   state.redrawPhases.push(phase);
@@ -649,17 +669,19 @@ function iblInputs(desc) {
   return { rough: alpha === null ? 1 : clampR(Math.sqrt(alpha)), spec: alpha === null ? zero : (p.ks || one), f0: one, diff: p.kd || zero };
 }
 
-// A small procedural environment (sky, ground, a sun) in equirect 64 x 32, view space with y
-// up, prefiltered on the CPU once: layers 0..L-1 for r = 0, 1/(L-1), ..., 1 (a Phong-like
-// lobe of exponent 2/α² − 2 around the mirror direction), the last layer the cosine-weighted
-// mean (irradiance / π).
-function bakeEnvironment() {
+// A small procedural environment in equirect 64 x 32, view space with y up: "sky" (sky,
+// ground, a sun) or "white" (radiance 1 everywhere: the white furnace, where the sphere shows
+// the directional albedo, so energy lost or gained is seen). Prefiltered on the CPU once:
+// layers 0..L-1 for r = 0, 1/(L-1), ..., 1 (a Phong-like lobe of exponent 2/α² − 2 around the
+// mirror direction), the last layer the cosine-weighted mean (irradiance / π).
+function bakeEnvironment(kind) {
   const W = 64, H = 32, L = 5, sun = [0.45, 0.75, 0.48], sl = Math.hypot(...sun);
   const dir = (i, j) => {
     const phi = ((i + 0.5) / W - 0.5) * 2 * Math.PI, th = (j + 0.5) / H * Math.PI;
     return [Math.sin(th) * Math.sin(phi), Math.cos(th), -Math.sin(th) * Math.cos(phi)];
   };
   const radiance = (d) => {
+    if (kind === "white") return [1, 1, 1];
     const s = (d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / sl;
     const sunL = s > 0.995 ? 12 : 0;
     if (d[1] >= 0) {
@@ -695,9 +717,11 @@ function bakeEnvironment() {
 }
 
 async function environmentTextures(gl) {
-  if (gpu.env && gpu.env.gl === gl) return gpu.env;
+  if (gpu.env && gpu.env.gl === gl && gpu.env.kind === state.env) return gpu.env;
+  if (gpu.env && gpu.env.gl === gl) { gl.deleteTexture(gpu.env.dfgTex); gl.deleteTexture(gpu.env.envTex); }
+  const kind = state.env;
   const dfg = await api("/api/dfg?model=ggx&size=32");
-  const env = bakeEnvironment();
+  const env = bakeEnvironment(kind);
   const dfgTex = gl.createTexture();
   gl.bindTexture(gl.TEXTURE_2D, dfgTex);
   gl.texImage2D(gl.TEXTURE_2D, 0, gl.RG16F, dfg.width, dfg.height, 0, gl.RG, gl.FLOAT, new Float32Array(dfg.data));
@@ -706,7 +730,7 @@ async function environmentTextures(gl) {
   gl.bindTexture(gl.TEXTURE_2D_ARRAY, envTex);
   gl.texImage3D(gl.TEXTURE_2D_ARRAY, 0, gl.RGBA16F, env.W, env.H, env.layers, 0, gl.RGBA, gl.FLOAT, env.data);
   for (const [k, v] of [[gl.TEXTURE_MIN_FILTER, gl.LINEAR], [gl.TEXTURE_MAG_FILTER, gl.LINEAR], [gl.TEXTURE_WRAP_S, gl.REPEAT], [gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE]]) gl.texParameteri(gl.TEXTURE_2D_ARRAY, k, v);
-  gpu.env = { gl, dfgTex, envTex, layers: env.layers };
+  gpu.env = { gl, kind, dfgTex, envTex, layers: env.layers };
   return gpu.env;
 }
 
@@ -760,10 +784,10 @@ async function drawSphereNow(sel) {
   gl.uniform2f(u("bkv_size"), ctx.canvas.width, ctx.canvas.height);
   gl.uniform3f(u("bkv_light"), ...L);
   gl.uniform1f(u("bkv_irradiance"), state.irradiance);
-  gl.uniform1i(u("bkv_env"), state.env ? 1 : 0);
+  gl.uniform1i(u("bkv_env"), state.env !== "none" ? 1 : 0);
   // The two samplers on their own units even when unused (one unit may not hold two types).
   gl.uniform1i(u("bkv_dfg"), 0); gl.uniform1i(u("bkv_envmap"), 1);
-  if (state.env) {
+  if (state.env !== "none") {
     const env = await environmentTextures(gl);
     const ibl = iblInputs(sel.desc);
     gl.activeTexture(gl.TEXTURE0); gl.bindTexture(gl.TEXTURE_2D, env.dfgTex);
@@ -900,7 +924,15 @@ async function start() {
   $("add-model").value = "ggx";
   $("add-model-btn").addEventListener("click", () => addBrdf(defaultsOf($("add-model").value, "default")));
   $("add-file-btn").addEventListener("click", async () => {
-    try { addBrdf(await api("/api/load", { path: $("add-file").value.trim() })); status(""); } catch (e) { status(e.message); }
+    // A load's time: until the server's answer, and until the redraw that shows the file ends.
+    const t0 = performance.now();
+    try {
+      const d = await api("/api/load", { path: $("add-file").value.trim() });
+      state.lastLoad = { path: d.file || d.path || null, answer_ms: performance.now() - t0, drawn_ms: null };
+      state.loadSince = t0;
+      addBrdf(d);
+      status("");
+    } catch (e) { status(e.message); }
   });
   $("theta-i").addEventListener("input", () => setTheta(Number($("theta-i").value)));
   $("phi-i").addEventListener("input", () => { state.phiI = Number($("phi-i").value); $("phi-i-out").textContent = `${state.phiI}°`; schedule(); });
@@ -914,7 +946,7 @@ async function start() {
     if (!Number.isFinite(v) || v < 0 || v > 100) { status("E: expected a number in [0, 100]"); $("irradiance").value = String(state.irradiance); return; }
     state.irradiance = v; schedule();
   });
-  $("env").addEventListener("change", () => { state.env = $("env").checked; schedule(); });
+  $("env").addEventListener("change", () => { state.env = $("env").value; schedule(); });
   orbitControls();
   const polar = $("polar");
   let dragging = false;
@@ -939,6 +971,7 @@ window.brdfkitView = {
   // The sphere's pixels (base64 RGBA, bottom row first) and the BRDF, light and E drawn.
   spherePixels,
   redraws: () => state.redraws,
+  lastLoad: () => state.lastLoad,
   idle: () => !state.running && !state.dirty,
   lastRedrawMs: () => state.lastRedrawMs,
   redrawTimes: () => state.redrawTimes.slice(),
