@@ -29,7 +29,15 @@ pub const MAX_BODY: usize = 64 * 1024;
 pub const MAX_BATCH: usize = 64;
 /// The routes a batch may carry: the ones that only evaluate (no job, no file read that the
 /// page has not loaded already).
-const BATCH_ROUTES: [&str; 4] = ["/api/polar", "/api/slice", "/api/albedo", "/api/points"];
+const BATCH_ROUTES: [&str; 5] = [
+    "/api/polar",
+    "/api/slice",
+    "/api/albedo",
+    "/api/points",
+    "/api/eval",
+];
+/// The most pairs one `POST /api/eval` lists (and the most vertices of its grid form).
+pub const MAX_EVAL: usize = 65536;
 
 /// An HTTP request as the handlers see it.
 #[derive(Clone, Debug, Default)]
@@ -242,6 +250,7 @@ impl App {
                 Ok(body) => match route {
                     "/api/batch" => self.batch(&body),
                     "/api/polar" => self.polar(&body),
+                    "/api/eval" => self.eval(&body),
                     "/api/slice" => self.slice(&body),
                     "/api/albedo" => self.albedo(&body),
                     "/api/load" => self.load(&body),
@@ -308,6 +317,7 @@ impl App {
                     "/api/polar" => self.polar(b),
                     "/api/slice" => self.slice(b),
                     "/api/albedo" => self.albedo(b),
+                    "/api/eval" => self.eval(b),
                     _ => self.points(b),
                 };
                 out.unwrap_or_else(|Fail(status, m)| Response::error(status, &m))
@@ -420,6 +430,98 @@ impl App {
             "theta_o": grid,
             "planes": planes,
         })))
+    }
+
+    /// f_r at listed pairs (`pairs: [[wi, wo], ...]`, directions as `[x, y, z]`, normalized
+    /// here, the normal +z) or over a hemisphere grid of `wo` for one `wi` (`grid: {theta_i,
+    /// phi_i, theta_steps, phi_steps}`: θo = 90° i / theta_steps, φo = 360° j / phi_steps,
+    /// i and j from 0 to their steps, row-major by θo). Per pair `rgb` and `lum`.
+    fn eval(&self, body: &Value) -> Out {
+        let brdf = self.brdf(body)?;
+        let b = brdf.get()?;
+        let mut answer = Map::new();
+        let pairs: Vec<[DVec3; 2]> = match (body.get("pairs"), body.get("grid")) {
+            (Some(list), None) => {
+                let list = list
+                    .as_array()
+                    .ok_or_else(|| bad("pairs: expected an array of [wi, wo]"))?;
+                if list.is_empty() || list.len() > MAX_EVAL {
+                    return Err(bad(format!(
+                        "pairs: expected 1 to {MAX_EVAL} pairs, got {}",
+                        list.len()
+                    )));
+                }
+                let mut pairs = Vec::with_capacity(list.len());
+                for (k, p) in list.iter().enumerate() {
+                    let dir = |w: Option<&Value>, which: &str| {
+                        let xyz: Option<Vec<f64>> = w
+                            .and_then(Value::as_array)
+                            .filter(|a| a.len() == 3)
+                            .and_then(|a| a.iter().map(Value::as_f64).collect());
+                        xyz.map(|v| DVec3::new(v[0], v[1], v[2]))
+                            .and_then(DVec3::try_normalize)
+                            .ok_or_else(|| {
+                                bad(format!(
+                                    "pairs[{k}].{which}: expected a nonzero direction [x, y, z]"
+                                ))
+                            })
+                    };
+                    let pair = p.as_array().filter(|a| a.len() == 2).ok_or_else(|| {
+                        bad(format!("pairs[{k}]: expected [wi, wo], two directions"))
+                    })?;
+                    pairs.push([dir(pair.first(), "wi")?, dir(pair.get(1), "wo")?]);
+                }
+                pairs
+            }
+            (None, Some(grid)) if grid.is_object() => {
+                let theta_i = angle(grid, "theta_i", 0.0, 89.9)?;
+                let phi_i = angle(grid, "phi_i", -360.0, 360.0)?;
+                let nt = count(grid, "theta_steps", 36, 1, 180)?;
+                let np = count(grid, "phi_steps", 72, 1, 360)?;
+                let wi = spherical_direction(theta_i.to_radians(), phi_i.to_radians());
+                let theta_o: Vec<f64> = (0..=nt).map(|i| 90.0 * i as f64 / nt as f64).collect();
+                let phi_o: Vec<f64> = (0..=np).map(|j| 360.0 * j as f64 / np as f64).collect();
+                answer.insert("wi".into(), json!(wi.to_array()));
+                answer.insert("theta_o".into(), json!(theta_o));
+                answer.insert("phi_o".into(), json!(phi_o));
+                theta_o
+                    .iter()
+                    .flat_map(|t| {
+                        phi_o.iter().map(move |p| {
+                            [wi, spherical_direction(t.to_radians(), p.to_radians())]
+                        })
+                    })
+                    .collect()
+            }
+            (None, Some(_)) => {
+                return Err(bad(
+                    "grid: expected {theta_i, phi_i, theta_steps, phi_steps}",
+                ))
+            }
+            _ => {
+                return Err(bad(
+                    "expected one of pairs: [[wi, wo], ...] or grid: {theta_i, phi_i, theta_steps, phi_steps}",
+                ))
+            }
+        };
+        let mut f = vec![Rgb::ZERO; pairs.len()];
+        b.eval_batch(&pairs, &mut f);
+        if let Some(q) = f.iter().find(|v| !v.is_finite()) {
+            return Err(bad(format!("{}: f_r is not finite ({q})", describe(b))));
+        }
+        answer.insert("label".into(), json!(brdf.label()));
+        answer.insert(
+            "rgb".into(),
+            json!(f.iter().map(|v| v.to_array()).collect::<Vec<_>>()),
+        );
+        answer.insert(
+            "lum".into(),
+            json!(f
+                .iter()
+                .map(|v| Channel::Luminance.of(*v))
+                .collect::<Vec<_>>()),
+        );
+        Ok(Response::json(&Value::Object(answer)))
     }
 
     fn slice(&self, body: &Value) -> Out {

@@ -190,6 +190,10 @@ def fit_the_measured_file(browser, n):
     return settled(browser, n)
 
 
+class Url(str):
+    """A server's URL that also knows the server's folder (`cwd`)."""
+
+
 @pytest.fixture(scope="module")
 def merl_server():
     """`brdfkit view 'ggx alpha=0.3'` in a folder holding a MERL-size table (m.binary, a
@@ -200,8 +204,9 @@ def merl_server():
     assert os.path.getsize(Path(cwd) / "m.binary") == 34992012
     proc = subprocess.Popen([str(BIN), "view", "ggx alpha=0.3"], cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    url = proc.stdout.readline().strip()
+    url = Url(proc.stdout.readline().strip())
     assert url.startswith("http://127.0.0.1:"), url
+    url.cwd = cwd
     yield url
     proc.send_signal(2)
     assert proc.wait(timeout=20) == 0, proc.stderr.read()
@@ -227,6 +232,29 @@ def test_a_merl_size_table_loads_and_is_drawn(merl_server, browser):
     assert peaks[1] > 1.5 * peaks[0], peaks
     points = browser.execute_script("return window.brdfkitView.pointsData();")
     assert len(points) == 1 and len(points[0]["planes"]["incidence"]["theta_o"]) > 10, points
+    # Selected, it is drawn as a 3D lobe from the server's values on the lobe's grid, which
+    # are the table's (brdfkit eval --data at the same directions).
+    n = settled(browser)
+    browser.find_element(By.CSS_SELECTOR, "#brdfs > li:last-child .label").click()
+    settled(browser, n)
+    lobe = browser.execute_script("return window.brdfkitView.lobeData();")
+    assert lobe is not None and lobe["desc"].get("file"), lobe and lobe["desc"]
+    label = browser.find_element(By.ID, "lobe3d-label").text
+    assert "not drawn" not in label, label
+    t, p = np.radians(lobe["theta_o"]), np.radians(lobe["phi_o"])
+    wo = [[float(np.sin(a) * np.cos(b)), float(np.sin(a) * np.sin(b)), float(np.cos(a))] for a in t for b in p]
+    assert len(wo) == len(lobe["lum"]) == 37 * 73
+    picks = list(range(0, len(wo), 37))
+    args = [str(BIN), "eval", "--data", "m.binary", "--dirs", "-", "--json"]
+    text = "".join(",".join(repr(x) for x in lobe["wi"] + wo[k]) + "\n" for k in picks)
+    out = subprocess.run(args, input=text, capture_output=True, text=True, check=True, cwd=merl_server.cwd)
+    want = np.array(json.loads(out.stdout)["values"]) @ np.array([0.2126, 0.7152, 0.0722])
+    got = np.array(lobe["lum"])[picks]
+    assert np.abs(got - want).max() <= 1e-9 * max(1.0, np.abs(want).max()), np.abs(got - want).max()
+    assert (want > 0).sum() > 10
+    # The canvas itself (it keeps its drawing buffer), whatever part of it the window shows.
+    data = browser.execute_script("return document.getElementById('lobe3d').toDataURL('image/png');")
+    (GALLERY / "viewer-lobe3d-measured.png").write_bytes(base64.b64decode(data.split(",", 1)[1]))
     result = {"what": "page's add of a MERL-size table (34 992 012 bytes) to the server's answer and to its first redraw done",
               **load, "load_average": Path("/proc/loadavg").read_text().split()[:3]}
     TIMING.parent.mkdir(parents=True, exist_ok=True)

@@ -696,3 +696,84 @@ fn malformed_batches_are_refused_in_one_line() {
         assert!(m.contains(want), "{req}: {m}");
     }
 }
+
+#[test]
+fn eval_gives_f_r_at_the_pairs_and_over_the_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let app = app_in(dir.path(), &[]);
+    let brdf = ggx(json!({ "alpha_x": 0.2, "alpha_y": 0.4 }));
+    let model = parse_model_spec("ggx alpha_x=0.2 alpha_y=0.4").unwrap();
+    let wi = spherical_direction(0.5, 0.3);
+    let wo = spherical_direction(0.7, 2.9);
+    // Directions are normalized: twice wo is wo.
+    let got = ok(
+        &app,
+        &Request::post(
+            "/api/eval",
+            &json!({ "brdf": brdf, "pairs": [[wi.to_array(), (2.0 * wo).to_array()], [wo.to_array(), wi.to_array()]] }),
+        ),
+    );
+    let want = [model.eval(wi, wo), model.eval(wo, wi)];
+    for (g, w) in got["rgb"].as_array().unwrap().iter().zip(want) {
+        let g: Vec<f64> = g
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        for (a, b) in g.iter().zip(w.to_array()) {
+            assert!((a - b).abs() <= 1e-12 * b.abs(), "{g:?} vs {w}");
+        }
+        assert!(w.x > 0.0);
+    }
+    // The grid: (theta_steps + 1) × (phi_steps + 1) vertices, row-major by θo.
+    let grid = json!({ "theta_i": 30.0, "phi_i": 0.0, "theta_steps": 6, "phi_steps": 8 });
+    let got = ok(
+        &app,
+        &Request::post("/api/eval", &json!({ "brdf": brdf, "grid": grid })),
+    );
+    let lum = got["lum"].as_array().unwrap();
+    assert_eq!(lum.len(), 7 * 9);
+    assert_eq!(got["theta_o"].as_array().unwrap().len(), 7);
+    let wi = spherical_direction(30f64.to_radians(), 0.0);
+    for (i, t) in [0usize, 3, 5].into_iter().zip([0.0, 45.0, 75.0]) {
+        for (j, p) in [0usize, 2, 7].into_iter().zip([0.0, 90.0, 315.0]) {
+            let wo = spherical_direction(f64::to_radians(t), f64::to_radians(p));
+            let want = Channel::Luminance.of(model.eval(wi, wo));
+            let g = lum[i * 9 + j].as_f64().unwrap();
+            assert!(
+                (g - want).abs() <= 1e-12 * want.abs(),
+                "({t}, {p}): {g} vs {want}"
+            );
+        }
+    }
+    for (body, msg) in [
+        (json!({ "brdf": brdf }), "expected one of pairs"),
+        (json!({ "brdf": brdf, "pairs": [] }), "pairs: expected 1 to"),
+        (
+            json!({ "brdf": brdf, "pairs": [[[0, 0, 1]]] }),
+            "pairs[0]: expected [wi, wo]",
+        ),
+        (
+            json!({ "brdf": brdf, "pairs": [[[0, 0, 1], [0, 0, 0]]] }),
+            "pairs[0].wo: expected a nonzero direction",
+        ),
+        (
+            json!({ "brdf": brdf, "pairs": [[[0, "a", 1], [0, 0, 1]]] }),
+            "pairs[0].wi",
+        ),
+        (json!({ "brdf": brdf, "grid": 3 }), "grid: expected"),
+        (
+            json!({ "brdf": brdf, "grid": { "theta_steps": 0 } }),
+            "theta_steps: expected a whole number in [1, 180]",
+        ),
+        (
+            json!({ "brdf": brdf, "grid": { "theta_i": 95 } }),
+            "theta_i: expected degrees",
+        ),
+    ] {
+        let (status, m) = refused(&app, &Request::post("/api/eval", &body));
+        assert_eq!(status, 400, "{body}: {m}");
+        assert!(m.contains(msg), "{body}: {m}");
+    }
+}

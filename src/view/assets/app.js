@@ -11,7 +11,7 @@ const state = {
   thetaI: 30, phiI: 0, radial: "linear", quantity: "fr",
   thetaL: 30, phiL: 45, irradiance: 3.14159, env: "none", sphere: null,
   nextId: 1, seq: 0, running: false, dirty: false,
-  redraws: 0, lastRedrawMs: null, pendingSince: null, lastLoad: null, loadSince: null, redrawTimes: [], redrawPhases: [], slice: null,
+  redraws: 0, lastRedrawMs: null, pendingSince: null, lastLoad: null, loadSince: null, lobe: null, lobeKey: null, redrawTimes: [], redrawPhases: [], slice: null,
 };
 
 const $ = (id) => document.getElementById(id);
@@ -265,6 +265,11 @@ async function redraw() {
     }
     const sliceWant = sel ? want("/api/slice", { brdf: apiBrdf(sel) }, (v) => { state.slice = { ...v, colour: sel.colour }; }) : null;
     if (sliceWant && state.sliceKey !== sliceWant.key) wanted.push(sliceWant);
+    // A measured file has no shader: its 3D lobe is drawn from the server's f_r on the grid.
+    const lobeWant = sel && !isModel(sel)
+      ? want("/api/eval", { brdf: apiBrdf(sel), grid: { theta_i: state.thetaI, phi_i: state.phiI, theta_steps: LOBE_STEPS[0], phi_steps: LOBE_STEPS[1] } }, (v) => { state.lobe = { ...v, id: sel.id, desc: apiBrdf(sel) }; })
+      : null;
+    if (lobeWant && state.lobeKey !== lobeWant.key) wanted.push(lobeWant);
     // The sphere needs no answer from the server (its shader is cached after the first
     // draw): its GPU work runs while the server evaluates the curves.
     const sphereJob = drawSphere(sel);
@@ -282,6 +287,7 @@ async function redraw() {
       if (b.polar && isModel(b)) b.desc.label = (b.desc.kind === "fit" ? "fit: " : "") + b.polar.label;
     }
     if (sliceWant) state.sliceKey = sliceWant.key; else { state.slice = null; state.sliceKey = null; }
+    if (lobeWant) state.lobeKey = lobeWant.key; else { state.lobe = null; state.lobeKey = null; }
     if (state.slice && sel) state.slice.colour = sel.colour;
     const slice = state.slice;
     drawPolar(shown);
@@ -597,6 +603,33 @@ void main() {
 `;
 }
 
+// The 3D lobe of a measured file: the same grid, each vertex's luminance from the server
+// (POST /api/eval, grid form) instead of a shader's BRDF.
+const LOBE_STEPS = [36, 72];
+const MEASURED_LOBE_VS = `#version 300 es
+precision highp float;
+in vec2 bkv_angles;
+in float bkv_q;
+uniform vec3 bkv_wi;
+uniform float bkv_max;
+uniform int bkv_log;
+uniform int bkv_cos;
+uniform mat4 bkv_mvp;
+out vec3 bkv_world;
+void main() {
+  float t = bkv_angles.x, f = bkv_angles.y;
+  vec3 wo = vec3(sin(t) * cos(f), sin(t) * sin(f), cos(t));
+  float q = bkv_q;
+  if (bkv_cos == 1) q *= max(wo.z, 0.0);
+  float r = 0.0;
+  if (q > 0.0 && bkv_max > 0.0) {
+    r = bkv_log == 1 ? max(0.0, (log(q / bkv_max) / log(10.0) + ${LOG_DECADES}.0) / ${LOG_DECADES}.0) : q / bkv_max;
+  }
+  bkv_world = r * wo;
+  gl_Position = bkv_mvp * vec4(bkv_world, 1.0);
+}
+`;
+
 const LOBE_FS = `#version 300 es
 precision highp float;
 in vec3 bkv_world;
@@ -745,7 +778,7 @@ async function drawSphere(sel) {
 }
 
 async function drawLobe3d(sel) {
-  const key = JSON.stringify(sel && sel.polar ? [sel.id, apiBrdf(sel), sel.colour, sel.polar.wi, polarMax(sel), state.radial, state.quantity, gpu.orbit] : null);
+  const key = JSON.stringify(sel && sel.polar ? [sel.id, apiBrdf(sel), sel.colour, sel.polar.wi, polarMax(sel), state.radial, state.quantity, gpu.orbit, state.lobeKey] : null);
   if (gpu.lobe && gpu.lobe.drawn === key) return gpu.lobe.label;
   const label = await drawLobe3dNow(sel);
   Object.assign(gpu.lobe, { drawn: key, label });
@@ -836,6 +869,15 @@ function lobeGrid(nt, np) {
   return new Float32Array(v);
 }
 
+// The grid's values (row-major by θo, (nt + 1) × (np + 1)) in lobeGrid's vertex order.
+function lobeGridValues(lum, nt, np) {
+  const v = [], at = (i, j) => lum[i * (np + 1) + j];
+  for (let i = 0; i < nt; i++) for (let j = 0; j < np; j++) {
+    v.push(at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j), at(i + 1, j + 1), at(i, j + 1));
+  }
+  return new Float32Array(v);
+}
+
 function guideLines(wi) {
   const v = [], grey = [0.6, 0.6, 0.6], line = (a, b, c) => v.push(...a, ...c, ...b, ...c);
   for (let k = 0; k < 64; k++) {
@@ -862,14 +904,29 @@ async function drawLobe3dNow(sel) {
   gl.uniformMatrix4fv(gl.getUniformLocation(lines, "bkv_mvp"), false, mvp);
   gl.drawArrays(gl.LINES, 0, guideData.length / 6);
   gl.deleteBuffer(guide);
-  const sh = await shaderOf(sel);
-  if (!sh.available) return `${sel.desc.label || sel.desc.model}: not drawn (${sh.reason})`;
-  const prog = program(ctx, sh.key, lobeVertex(sh), LOBE_FS);
-  gl.useProgram(prog);
-  if (!ctx.grid) { ctx.gridData = lobeGrid(36, 72); ctx.grid = buffer(gl, ctx.gridData); }
-  for (let k = 0; k < 2; k++) gl.disableVertexAttribArray(k);
-  attrib(gl, prog, "bkv_angles", ctx.grid, 2);
-  setParams(gl, prog, sh, sel.desc.params);
+  if (!ctx.grid) { ctx.gridData = lobeGrid(...LOBE_STEPS); ctx.grid = buffer(gl, ctx.gridData); }
+  const measured = !isModel(sel) && state.lobe && state.lobe.id === sel.id;
+  let prog;
+  if (measured) {
+    prog = program(ctx, "measured-lobe", MEASURED_LOBE_VS, LOBE_FS);
+    gl.useProgram(prog);
+    if (ctx.valuesKey !== state.lobeKey) {
+      if (ctx.values) gl.deleteBuffer(ctx.values);
+      ctx.values = buffer(gl, lobeGridValues(state.lobe.lum, ...LOBE_STEPS));
+      ctx.valuesKey = state.lobeKey;
+    }
+    for (let k = 0; k < 3; k++) gl.disableVertexAttribArray(k);
+    attrib(gl, prog, "bkv_angles", ctx.grid, 2);
+    attrib(gl, prog, "bkv_q", ctx.values, 1);
+  } else {
+    const sh = await shaderOf(sel);
+    if (!sh.available) return `${sel.desc.label || sel.desc.model}: not drawn (${sh.reason})`;
+    prog = program(ctx, sh.key, lobeVertex(sh), LOBE_FS);
+    gl.useProgram(prog);
+    for (let k = 0; k < 3; k++) gl.disableVertexAttribArray(k);
+    attrib(gl, prog, "bkv_angles", ctx.grid, 2);
+    setParams(gl, prog, sh, sel.desc.params);
+  }
   const u = (n) => gl.getUniformLocation(prog, n);
   gl.uniform3f(u("bkv_wi"), ...wi);
   gl.uniform1f(u("bkv_max"), polarMax(sel));
@@ -972,6 +1029,7 @@ window.brdfkitView = {
   spherePixels,
   redraws: () => state.redraws,
   lastLoad: () => state.lastLoad,
+  lobeData: () => state.lobe,
   idle: () => !state.running && !state.dirty,
   lastRedrawMs: () => state.lastRedrawMs,
   redrawTimes: () => state.redrawTimes.slice(),
