@@ -50,6 +50,7 @@ use super::{check_size, texel_centre, Baked, Lut, Manifest, Progress};
 use crate::error::{Error, Result};
 use crate::geometry::hammersley;
 use crate::microfacet::{Masking, Microfacet, Ndf};
+use crate::simd::Level;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -212,10 +213,17 @@ impl SamplePoints {
 /// `Microfacet::smith_projected_area`; the denominator is `Microfacet::visibility`'s.
 #[inline(always)]
 fn contribution(mf: &Microfacet, wo: DVec3, area_o: f64, h: DVec3) -> (f64, f64) {
+    contribution_with(|w| mf.smith_projected_area(w), wo, area_o, h)
+}
+
+/// [`contribution`] with the Smith area `C(w)` given: the GGX loop passes its closed form, so
+/// the loop has no call and no `match` on the distribution left in it.
+#[inline(always)]
+fn contribution_with(area: impl Fn(DVec3) -> f64, wo: DVec3, area_o: f64, h: DVec3) -> (f64, f64) {
     let wo_dot_h = wo.dot(h);
     let wi = 2.0 * wo_dot_h * h - wo;
     let mu = wo.z;
-    let area_i = mf.smith_projected_area(wi);
+    let area_i = area(wi);
     // Below the horizon the weight is 0: clamping cos θi to 0 gives exactly that with a
     // positive denominator (μ C(wi) > 0), so every lane computes the same straight-line code
     // (no branch, no NaN to mask) and the loop vectorizes.
@@ -254,15 +262,51 @@ fn integrate(mf: &Microfacet, mu: f64, pts: &SamplePoints) -> (f64, f64) {
     }
 }
 
+/// The GGX inner loop at the instruction set of [`crate::simd::level`] (`BRDFKIT_SIMD`
+/// forces one): the same code and the same order of sums at every level, so the table is
+/// the same to the bit; only the width of the instructions LLVM picks differs.
+#[inline]
+fn integrate_ggx(mf: &Microfacet, wo: DVec3, pts: &SamplePoints) -> (f64, f64) {
+    integrate_ggx_at(crate::simd::level(), mf, wo, pts)
+}
+
+/// [`integrate_ggx`] at a given level (capped at what the CPU has); for tests.
+#[inline(always)]
+fn integrate_ggx_at(level: Level, mf: &Microfacet, wo: DVec3, pts: &SamplePoints) -> (f64, f64) {
+    match level.supported() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `supported` caps the level at the detected one, so the CPU has AVX2 and FMA
+        // (an AVX-512 CPU has both).
+        Level::Avx512 | Level::Avx2 => unsafe { integrate_ggx_avx2(mf, wo, pts) },
+        _ => integrate_ggx_body(mf, wo, pts),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn integrate_ggx_avx2(mf: &Microfacet, wo: DVec3, pts: &SamplePoints) -> (f64, f64) {
+    integrate_ggx_body(mf, wo, pts)
+}
+
+/// Independent accumulators of the GGX loop: two AVX2 registers of four f64 (a floating-point
+/// sum is not reassociated by the compiler, so one accumulator would serialize the loop).
+const ACC: usize = 8;
+
 /// The GGX inner loop: the visible-normal sampler of `Microfacet::sample_wm` (Dupuy &
 /// Benyoub 2023, spherical caps) with its per-texel part (the stretched view) hoisted and its
 /// trigonometry precomputed in [`SamplePoints`]; the test `ggx_sampler_matches_microfacet`
 /// holds it to the crate's sampler. No allocation, no branch but the mask; `ndf` is a
 /// constant here so the Smith area's `match` folds away.
 #[inline(always)]
-fn integrate_ggx(mf: &Microfacet, wo: DVec3, pts: &SamplePoints) -> (f64, f64) {
+fn integrate_ggx_body(mf: &Microfacet, wo: DVec3, pts: &SamplePoints) -> (f64, f64) {
     let (ax, ay) = (mf.alpha_x, mf.alpha_y);
-    let area_o = mf.smith_projected_area(wo);
+    // `Microfacet::smith_projected_area` of GGX, the same operations in the same order.
+    let ggx_area = |w: DVec3| {
+        let wz = w.z.abs();
+        let rho2 = (ax * w.x) * (ax * w.x) + (ay * w.y) * (ay * w.y);
+        0.5 * (wz + (wz * wz + rho2).sqrt())
+    };
+    let area_o = ggx_area(wo);
     let wo_std = DVec3::new(ax * wo.x, ay * wo.y, wo.z)
         .try_normalize()
         .unwrap_or(DVec3::Z);
@@ -273,27 +317,24 @@ fn integrate_ggx(mf: &Microfacet, wo: DVec3, pts: &SamplePoints) -> (f64, f64) {
         let sin_theta = (1.0 - z * z).max(0.0).sqrt();
         let hs = DVec3::new(sin_theta * cp + wo_std.x, sin_theta * sp + wo_std.y, z + s);
         let h = DVec3::new(ax * hs.x, ay * hs.y, hs.z.max(0.0));
-        let (da, db) = contribution(mf, wo, area_o, h * (1.0 / h.length()));
+        let (da, db) = contribution_with(ggx_area, wo, area_o, h * (1.0 / h.length()));
         (da * jac, db * jac)
     };
-    // Four independent accumulators: a floating-point sum is not reassociated by the
-    // compiler, so one accumulator would serialize the loop and keep it scalar.
-    let (cp4, cp_rest) = pts.cos_phi.as_chunks::<4>();
-    let (sp4, sp_rest) = pts.sin_phi.as_chunks::<4>();
-    let (a4, a_rest) = pts.cap.as_chunks::<4>();
-    let (j4, j_rest) = pts.jacobian.as_chunks::<4>();
-    let (mut acc_a, mut acc_b) = ([0.0; 4], [0.0; 4]);
-    for (((cp, sp), a), jac) in cp4.iter().zip(sp4).zip(a4).zip(j4) {
-        for l in 0..4 {
+    let (cp8, cp_rest) = pts.cos_phi.as_chunks::<ACC>();
+    let (sp8, sp_rest) = pts.sin_phi.as_chunks::<ACC>();
+    let (a8, a_rest) = pts.cap.as_chunks::<ACC>();
+    let (j8, j_rest) = pts.jacobian.as_chunks::<ACC>();
+    let (mut acc_a, mut acc_b) = ([0.0; ACC], [0.0; ACC]);
+    for (((cp, sp), a), jac) in cp8.iter().zip(sp8).zip(a8).zip(j8) {
+        for l in 0..ACC {
             let (da, db) = one(cp[l], sp[l], a[l], jac[l]);
             acc_a[l] += da;
             acc_b[l] += db;
         }
     }
-    let (mut scale, mut bias) = (
-        (acc_a[0] + acc_a[1]) + (acc_a[2] + acc_a[3]),
-        (acc_b[0] + acc_b[1]) + (acc_b[2] + acc_b[3]),
-    );
+    let pairwise =
+        |v: [f64; ACC]| ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
+    let (mut scale, mut bias) = (pairwise(acc_a), pairwise(acc_b));
     for (((&cp, &sp), &a), &jac) in cp_rest.iter().zip(sp_rest).zip(a_rest).zip(j_rest) {
         let (da, db) = one(cp, sp, a, jac);
         scale += da;
@@ -416,6 +457,37 @@ mod tests {
     use crate::geometry::spherical_direction;
     use crate::lut::no_progress;
     use std::f64::consts::{FRAC_PI_2, PI};
+
+    #[test]
+    fn every_instruction_set_gives_the_same_table_bits() {
+        let pts = SamplePoints::hammersley(1000); // not a multiple of the accumulators: a tail
+        for r in [0.02, 0.3, 0.9] {
+            let mf = row_distribution(Ndf::Ggx, r);
+            for mu in [0.01, 0.4, 1.0] {
+                let wo = view_direction(mu);
+                let want = integrate_ggx_at(Level::Scalar, &mf, wo, &pts);
+                for level in [Level::Baseline, Level::Avx2, Level::Avx512] {
+                    let got = integrate_ggx_at(level, &mf, wo, &pts);
+                    assert_eq!(
+                        (got.0.to_bits(), got.1.to_bits()),
+                        (want.0.to_bits(), want.1.to_bits()),
+                        "{level:?} r={r} mu={mu}"
+                    );
+                }
+                // And the dispatched loop is the generic one through sample_wm, within rounding.
+                let area_o = mf.smith_projected_area(wo);
+                let (mut a, mut b) = (0.0, 0.0);
+                for k in 0..pts.len() {
+                    let u = DVec2::new(pts.u[k].x, 1.0 - pts.cap[k]);
+                    let (da, db) = contribution(&mf, wo, area_o, mf.sample_wm(wo, u));
+                    a += da * pts.jacobian[k];
+                    b += db * pts.jacobian[k];
+                }
+                let n = pts.len() as f64;
+                assert!((want.0 - a / n).abs() < 1e-12 && (want.1 - b / n).abs() < 1e-12);
+            }
+        }
+    }
 
     #[test]
     fn ggx_sampler_matches_microfacet() {
