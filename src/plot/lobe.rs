@@ -255,10 +255,34 @@ pub fn measured_points(
     channel: Channel,
     tolerance_deg: f64,
 ) -> (Vec<f64>, Vec<f64>) {
+    measured_points_of(
+        &set.pairs,
+        &set.values,
+        theta_i_deg,
+        plane,
+        quantity,
+        channel,
+        tolerance_deg,
+    )
+}
+
+/// [`measured_points`] of parallel `pairs` and `values` (any subset of a set holding every
+/// sample near `theta_i_deg` gives the same points: a caller with the samples sorted by θi
+/// passes the range it needs). Points at the same angle are ordered by value, so the order
+/// of the input does not show.
+pub fn measured_points_of(
+    pairs: &[[DVec3; 2]],
+    values: &[crate::Rgb],
+    theta_i_deg: f64,
+    plane: Plane,
+    quantity: Quantity,
+    channel: Channel,
+    tolerance_deg: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let tol = tolerance_deg.to_radians();
     let t_i = theta_i_deg.to_radians();
     let mut pts: Vec<(f64, f64)> = Vec::new();
-    for ([wi, wo], v) in set.pairs.iter().zip(&set.values) {
+    for ([wi, wo], v) in pairs.iter().zip(values) {
         if wi.z <= 0.0 || wo.z <= 0.0 || !v.is_finite() {
             continue;
         }
@@ -283,7 +307,7 @@ pub fn measured_points(
         };
         pts.push((signed.to_degrees(), value));
     }
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     pts.into_iter().unzip()
 }
 

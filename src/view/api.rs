@@ -11,7 +11,7 @@ use crate::fit::{fit_model, named_params, FitOptions, FitReport};
 use crate::geometry::spherical_direction;
 use crate::model::params::ParamKind;
 use crate::plot::albedo::directional_albedo;
-use crate::plot::lobe::{measured_points, Plane, Quantity};
+use crate::plot::lobe::{measured_points_of, Plane, Quantity};
 use crate::plot::slice::{slice, SliceOptions};
 use crate::plot::{describe, parse_model_spec, Channel};
 use crate::{registry, Brdf, Rgb};
@@ -149,6 +149,25 @@ struct Measured {
     label: String,
     brdf: Option<Box<dyn Brdf>>,
     samples: SampleSet,
+    /// The samples (pairs, values) sorted by θi, with their θi: a points query reads the
+    /// range near its θi instead of scanning a MERL table's million samples.
+    by_theta_i: (Vec<f64>, Vec<[DVec3; 2]>, Vec<Rgb>),
+}
+
+/// [`Measured::by_theta_i`] of a sample set.
+fn sorted_by_theta_i(set: &SampleSet) -> (Vec<f64>, Vec<[DVec3; 2]>, Vec<Rgb>) {
+    let theta: Vec<f64> = set
+        .pairs
+        .iter()
+        .map(|[wi, _]| crate::geometry::spherical_angles(*wi).0)
+        .collect();
+    let mut order: Vec<usize> = (0..theta.len()).collect();
+    order.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]));
+    (
+        order.iter().map(|&k| theta[k]).collect(),
+        order.iter().map(|&k| set.pairs[k]).collect(),
+        order.iter().map(|&k| set.values[k]).collect(),
+    )
 }
 
 /// The state of a fit started by `POST /api/fit`.
@@ -634,10 +653,12 @@ impl App {
         let name = canon
             .file_name()
             .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let by_theta_i = sorted_by_theta_i(&samples);
         let m = Arc::new(Measured {
             label: format!("{name} ({})", format.name()),
             brdf,
             samples,
+            by_theta_i,
         });
         self.measured
             .lock()
@@ -661,13 +682,20 @@ impl App {
             Some(s) => Quantity::parse(s)?,
             None => Quantity::Fr,
         };
+        // The samples within the tolerance of θi (and a margin of rounding) are one range of
+        // the sorted order; measured_points_of applies the exact test to them.
+        let (theta, pairs, values) = &m.by_theta_i;
+        let margin = 1e-9;
+        let lo = theta.partition_point(|&t| t < (theta_i - tol).to_radians() - margin);
+        let hi = theta.partition_point(|&t| t <= (theta_i + tol).to_radians() + margin);
         let mut planes = Map::new();
         for (name, plane) in [
             ("incidence", Plane::Incidence),
             ("perpendicular", Plane::Perpendicular),
         ] {
-            let (t, v) = measured_points(
-                &m.samples,
+            let (t, v) = measured_points_of(
+                &pairs[lo..hi],
+                &values[lo..hi],
                 theta_i,
                 plane,
                 quantity,

@@ -777,3 +777,48 @@ fn eval_gives_f_r_at_the_pairs_and_over_the_grid() {
         assert!(m.contains(msg), "{body}: {m}");
     }
 }
+
+#[test]
+fn points_from_the_theta_i_index_are_those_of_a_full_scan() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = samples_file(dir.path(), "s.json");
+    let app = app_in(dir.path(), &[]);
+    let set = read_samples(&path, &ReadOptions::default()).unwrap();
+    let mut nonempty = 0;
+    for (theta_i, tol) in [
+        (0.0, 2.0),
+        (12.5, 0.1),
+        (30.0, 2.0),
+        (45.0, 10.0),
+        (89.9, 3.0),
+    ] {
+        let v = ok(
+            &app,
+            &Request::post(
+                "/api/points",
+                &json!({ "file": "s.json", "theta_i": theta_i, "tolerance": tol, "quantity": "fr-cos" }),
+            ),
+        );
+        for (name, plane) in [
+            ("incidence", Plane::Incidence),
+            ("perpendicular", Plane::Perpendicular),
+        ] {
+            let (t, l) = crate::plot::lobe::measured_points(
+                &set,
+                theta_i,
+                plane,
+                Quantity::FrCos,
+                Channel::Luminance,
+                tol,
+            );
+            nonempty += usize::from(!t.is_empty());
+            assert_eq!(
+                v["planes"][name]["theta_o"],
+                json!(t),
+                "{theta_i} {tol} {name}"
+            );
+            assert_eq!(v["planes"][name]["lum"], json!(l), "{theta_i} {tol} {name}");
+        }
+    }
+    assert!(nonempty >= 6, "{nonempty}");
+}
