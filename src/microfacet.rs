@@ -41,6 +41,7 @@
 
 pub mod beckmann_batch;
 pub mod fast_exp;
+pub mod lanes;
 
 use crate::geometry::guard_cos;
 use glam::{DVec2, DVec3};

@@ -75,6 +75,9 @@ impl Brdf for Overclaiming {
     fn eval_batch(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
         self.0.eval_batch(pairs, out)
     }
+    fn simd_path(&self) -> bool {
+        self.0.simd_path()
+    }
     fn clone_box(&self) -> Box<dyn Brdf> {
         Box::new(Overclaiming(self.0.clone_box()))
     }

@@ -1,7 +1,8 @@
 //! Every registered model, variant and combination of discrete choices, at both ends of every
 //! parameter range, over direction pairs whose cosines reach down to the smallest subnormal:
 //! `eval`, `pdf`, the sampler's weights and `eval_batch` must be finite and non-negative, and
-//! `eval_batch` must equal `eval` to the bit.
+//! `eval_batch` must equal `eval` to the bit, or on the vector path (a model with a lane
+//! form) within `simd::allowed_ulps`.
 //!
 //! The counts are printed per (model, variant) (`cargo test --test hard_cases -- --nocapture`).
 
@@ -174,7 +175,14 @@ fn scan(label: &str, m: &dyn Brdf, pairs: &[[DVec3; 2]], wos: &[DVec3]) -> Count
             c.batch_bad += 1;
             c.note(|| format!("batch f({wi:?}, {wo:?}) = {b} at {label}"));
         }
-        let same = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
+        let vector = m.simd_path() && brdfkit::simd::level() != brdfkit::simd::Level::Scalar;
+        let name = m.info().name;
+        let same = |x: f64, y: f64| {
+            x.to_bits() == y.to_bits()
+                || (x.is_nan() && y.is_nan())
+                || (vector
+                    && brdfkit::simd::ulps(y, x) <= brdfkit::simd::allowed_ulps(name, x, wi, wo))
+        };
         if !(same(f.x, b.x) && same(f.y, b.y) && same(f.z, b.z)) {
             c.batch_differs += 1;
             c.note(|| format!("batch {b} ≠ eval {f} at ({wi:?}, {wo:?}), {label}"));

@@ -4,7 +4,8 @@
 //! `1 + ε`, a hair below the horizon, `wi = wo`, `wo = mirror(wi)`, `wi + wo ≈ 0`, `h = n`
 //! exactly, directions exactly along `x` and `y`, at the ends of every parameter range and
 //! for every combination of the discrete choices; zero below the horizon; and `eval_batch`
-//! equal to `eval` to the bit over the same pairs.
+//! equal to `eval` over the same pairs: to the bit, or on the vector path (a model with a
+//! lane form) within [`crate::simd::allowed_ulps`].
 
 use super::{CheckSettings, Point};
 use crate::geometry::{mirror, SplitMix64};
@@ -18,7 +19,8 @@ pub struct FiniteReport {
     pub negative: usize,
     pub horizon: usize,
     pub pdf_mismatch: usize,
-    /// Pairs where `eval_batch` differs from `eval` (bit for bit; NaN equals NaN).
+    /// Pairs where `eval_batch` differs from `eval`: bit for bit (NaN equals NaN), or by more
+    /// than [`crate::simd::allowed_ulps`] on the vector path.
     pub batch_mismatch: usize,
     /// The first offending case, described.
     pub first: String,
@@ -141,10 +143,18 @@ fn scan_point(p: &Point, pairs: &[[DVec3; 2]], probes: &[(f64, DVec2)]) -> Finit
     let at = |wi: DVec3, wo: DVec3| format!("{choices}{:?} at wi = {wi}, wo = {wo}", p.shape);
     let mut batch = vec![DVec3::ZERO; pairs.len()];
     m.eval_batch(pairs, &mut batch);
-    let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    // The vector path (eval_batch of a model with a lane form) may differ from eval by the
+    // ulps its exp, ln and pow allow (simd::allowed_ulps); anything else must be eval's bits.
+    let vector = m.simd_path() && crate::simd::level() != crate::simd::Level::Scalar;
+    let name = m.info().name;
     for (&[wi, wo], &b) in pairs.iter().zip(&batch) {
         let f = m.eval(wi, wo);
-        if !(same(f.x, b.x) && same(f.y, b.y) && same(f.z, b.z)) {
+        let same = |b: f64, f: f64| {
+            b.to_bits() == f.to_bits()
+                || (b.is_nan() && f.is_nan())
+                || (vector && crate::simd::ulps(b, f) <= crate::simd::allowed_ulps(name, f, wi, wo))
+        };
+        if !(same(b.x, f.x) && same(b.y, f.y) && same(b.z, f.z)) {
             r.batch_mismatch += 1;
             r.note(|| {
                 format!(

@@ -15,7 +15,7 @@
 //! | albedo | [`energy`] | full × θo (× φo if anisotropic) | max ρ ≤ 1 + 1e-3, if claimed |
 //! | NDF, weak furnace | [`furnace`] | every distinct distribution of the full grid | ≤ 1e-3, if conservation is claimed |
 //! | sampling | [`chi2`] | defaults at θo = 10°, 45°, 80°; moderate points at 10°, 80° | Šidák-corrected p ≥ 0.01 |
-//! | finiteness | [`finite`] | extremes × hard cases, random pairs, sampler probes; extremes of every other choice combination × hard cases | no non-finite, negative, below-horizon or inconsistent value; `eval_batch` = `eval` |
+//! | finiteness | [`finite`] | extremes × hard cases, random pairs, sampler probes; extremes of every other choice combination × hard cases | no non-finite, negative, below-horizon or inconsistent value; `eval_batch` = `eval` (within `simd::allowed_ulps` on the vector path) |
 //!
 //! The verdict ([`CheckReport::pass`]): every claim the variant makes holds, the sampler
 //! passes χ², and no value anywhere is non-finite, negative, non-zero below the horizon or
@@ -147,7 +147,8 @@ pub struct CheckReport {
     /// Samples whose returned pdf differs from `pdf(wi, wo)` (relative 1e-9) or whose `wi`
     /// is not a unit vector.
     pub pdf_mismatch_count: usize,
-    /// Hard-case and random pairs where `eval_batch` differs from `eval` (bit for bit).
+    /// Hard-case and random pairs where `eval_batch` differs from `eval` (bit for bit, or by
+    /// more than [`crate::simd::allowed_ulps`] on the vector path).
     pub batch_mismatch_count: usize,
     /// Every claim holds, χ² passes, and all four counts are zero.
     pub pass: bool,

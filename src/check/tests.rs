@@ -639,6 +639,63 @@ fn eval_batch_that_differs_from_eval_is_counted() {
     );
 }
 
+/// A GGX model on the vector path whose `eval_batch` is a relative 1e-12 off `eval`
+/// where `wi` grazes below cos θ = 1e-3: far inside any tolerance a fit would notice, far
+/// outside the few ulps the vector path is allowed.
+#[derive(Clone)]
+struct LanesOffAtGrazing(Box<dyn Brdf>);
+
+impl Brdf for LanesOffAtGrazing {
+    fn info(&self) -> ModelInfo {
+        self.0.info()
+    }
+    fn eval(&self, wi: DVec3, wo: DVec3) -> Rgb {
+        self.0.eval(wi, wo)
+    }
+    fn param_specs(&self) -> Vec<ParamSpec> {
+        self.0.param_specs()
+    }
+    fn params(&self) -> Vec<f64> {
+        self.0.params()
+    }
+    fn set_params(&mut self, v: &[f64]) -> crate::Result<()> {
+        self.0.set_params(v)
+    }
+    fn sample(&self, wo: DVec3, uc: f64, u: DVec2) -> Option<BrdfSample> {
+        self.0.sample(wo, uc, u)
+    }
+    fn pdf(&self, wi: DVec3, wo: DVec3) -> f64 {
+        self.0.pdf(wi, wo)
+    }
+    fn microfacet(&self) -> Option<crate::microfacet::Microfacet> {
+        self.0.microfacet()
+    }
+    fn simd_path(&self) -> bool {
+        self.0.simd_path()
+    }
+    fn eval_batch(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
+        self.0.eval_batch(pairs, out);
+        for (f, [wi, wo]) in out.iter_mut().zip(pairs) {
+            if wi.z > 0.0 && wi.z < 1e-3 && wo.z > 0.0 {
+                *f *= 1.0 + 1e-12;
+            }
+        }
+    }
+    fn clone_box(&self) -> Box<dyn Brdf> {
+        Box::new(self.clone())
+    }
+}
+
+#[test]
+fn a_vector_batch_off_by_more_than_its_ulps_is_counted() {
+    let ggx = crate::registry::build_default("ggx", None).unwrap();
+    assert!(ggx.simd_path());
+    assert_eq!(report_of(ggx.as_ref()).batch_mismatch_count, 0);
+    let r = report_of(&LanesOffAtGrazing(ggx));
+    assert!(r.batch_mismatch_count > 0, "{r:#?}");
+    assert!(!r.pass);
+}
+
 #[test]
 fn a_fault_in_another_choice_is_found_by_the_hard_cases() {
     // The model as built passes; the same check with a broken form among its other

@@ -504,32 +504,50 @@ impl<'a> Problem<'a> {
     fn basis_pass(&self, model: &dyn Brdf, keep: bool) -> [Gram; 3] {
         let d = self.data;
         let cw = d.channel_weights;
+        thread_local! {
+            /// The basis of one chunk when it is not kept.
+            static SCRATCH: std::cell::RefCell<Vec<(Rgb, Rgb, Rgb)>> =
+                const { std::cell::RefCell::new(Vec::new()) };
+        }
+        let zero = (Rgb::ZERO, Rgb::ZERO, Rgb::ZERO);
         let grams = |range: std::ops::Range<usize>, buf: Option<&mut [(Rgb, Rgb, Rgb)]>| {
             let mut g = [Gram::default(); 3];
-            let mut buf = buf;
-            for (k, i) in range.enumerate() {
-                let [wi, wo] = d.pairs[i];
-                let (bd, bs, off) =
-                    model
-                        .affine_basis(wi, wo)
-                        .unwrap_or((Rgb::ZERO, Rgb::ZERO, Rgb::ZERO));
-                if let Some(b) = buf.as_deref_mut() {
-                    b[k] = (bd, bs, off);
-                }
-                let a = match d.loss {
-                    Loss::Log => {
-                        // First-order linearization of ln(1 + f c) at the data.
-                        let c = d.cos_i[i];
-                        Rgb::splat(c) / (Rgb::ONE + d.y[i] * c)
+            SCRATCH.with(|scratch| {
+                let mut scratch = scratch.borrow_mut();
+                let b: &mut [(Rgb, Rgb, Rgb)] = match buf {
+                    Some(b) => b,
+                    None => {
+                        scratch.resize(range.len(), zero);
+                        &mut scratch[..]
                     }
-                    _ => d.scale[i],
                 };
-                for ch in 0..3 {
-                    let w = d.w[i] * cw[ch] * a[ch] * a[ch];
-                    // The offset moves to the data side: kd·d + ks·s ≈ y − offset.
-                    g[ch].add(w, bd[ch], bs[ch], d.y[i][ch] - off[ch]);
+                // The whole chunk on the vector path where the model has one (no rayon inside,
+                // so the scratch borrow cannot be re-entered), else per pair below.
+                let batched = model.affine_basis_batch(&d.pairs[range.clone()], b);
+                for (k, i) in range.enumerate() {
+                    let (bd, bs, off) = if batched {
+                        b[k]
+                    } else {
+                        let [wi, wo] = d.pairs[i];
+                        let v = model.affine_basis(wi, wo).unwrap_or(zero);
+                        b[k] = v;
+                        v
+                    };
+                    let a = match d.loss {
+                        Loss::Log => {
+                            // First-order linearization of ln(1 + f c) at the data.
+                            let c = d.cos_i[i];
+                            Rgb::splat(c) / (Rgb::ONE + d.y[i] * c)
+                        }
+                        _ => d.scale[i],
+                    };
+                    for ch in 0..3 {
+                        let w = d.w[i] * cw[ch] * a[ch] * a[ch];
+                        // The offset moves to the data side: kd·d + ks·s ≈ y − offset.
+                        g[ch].add(w, bd[ch], bs[ch], d.y[i][ch] - off[ch]);
+                    }
                 }
-            }
+            });
             g
         };
         let merge =

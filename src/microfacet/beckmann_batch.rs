@@ -4,7 +4,7 @@
 //! With `s = wi + wo` (unnormalized; `h = s/|s|`), `tan²θh` along each axis needs no square
 //! root and `D = exp(−((sx/αx)² + (sy/αy)²)/sz²) |s|⁴ / (π αx αy sz⁴)`. The Smith areas
 //! `C(w) = wz + ρ L(wz/ρ)` (see [`super::Microfacet::smith_projected_area`]) use the same
-//! Chebyshev table of `L`, its 9 coefficients gathered per lane. Everything then meets in one
+//! Chebyshev table of `L`, its 7 coefficients gathered per lane. Everything then meets in one
 //! division:
 //!
 //! | `g` | `f = scale · D · V` with `V =` | as one quotient |
@@ -13,33 +13,29 @@
 //! | `smith-separable` | `1 / (4 C(wi) C(wo))` | likewise |
 //! | `smith-rational` | `(n_i/d_i)(n_o/d_o)/4`, Walter's G1 over cos θ | likewise |
 //!
-//! The `exp` is [`super::fast_exp::exp`] (≤ 2 ulp, plain arithmetic). The batch is
-//! compiled three times, for AVX-512, AVX2 and the baseline (SSE2), and the level of
-//! [`crate::simd::level`] (the widest the CPU has, or narrower by `BRDFKIT_SIMD`) is chosen at
-//! run time: no `target-cpu` is needed to build, and since Rust never fuses
-//! a multiply and an add on its own, all three give the same bits as the scalar
-//! [`BeckmannFused::eval`].
+//! The expression is written once in lane form ([`crate::simd::Real`]): the `exp` is the
+//! lanes' branch-free one ([`super::fast_exp::exp`] in f64, ≤ 2 ulp), the table coefficients
+//! are gathered per lane. The scalar [`BeckmannFused::eval`] runs it at one f64 lane and the
+//! Beckmann lobe's [`crate::simd::LaneLobe`] form at every vector width, so (Rust never fuses
+//! a multiply and an add) the vector path of the Smith forms gives the bits of the scalar
+//! `eval` on every level.
 //!
 //! The fused form holds for *regular* pairs: both cosines above `1e-20` and finite
 //! components (then nothing in the quotient can overflow or underflow for `1e-8 ≤ α ≤ 1e8`).
 //! The rest (below the horizon, grazing to 1e-20, NaN) go through the step-by-step
 //! [`super::Microfacet::d`] and [`super::Microfacet::visibility`], which handle every limit.
 
-use super::fast_exp::exp;
-use super::{l_table_ref, LTable, Masking, Microfacet, Ndf, L_HI, L_INTERVALS, L_PER_UNIT};
-use crate::Rgb;
+use super::{lanes, Masking, Microfacet, Ndf, L_HI};
+use crate::simd::{Lanes, Real, V3};
 use glam::DVec3;
 use std::f64::consts::PI;
 
 /// Below this cosine a pair is not regular (see the module docs).
 const MIN_COS: f64 = 1e-20;
+/// The same in f32 lanes: `sz⁴ π αx αy` times the Smith denominator stays normal above it.
+const MIN_COS_F32: f64 = 1e-4;
 /// The roughness range over which the fused quotient cannot overflow or underflow.
 const ALPHA_RANGE: (f64, f64) = (1e-8, 1e8);
-
-/// The masking form as a const generic parameter, so each loop holds only its own.
-const CORRELATED: u8 = 0;
-const SEPARABLE: u8 = 1;
-const RATIONAL: u8 = 2;
 
 /// The Smith forms the fused expression covers (the V-cavity needs `h` itself).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,13 +87,6 @@ impl BeckmannFused {
         })
     }
 
-    /// Whether the fused expression holds for this pair.
-    #[inline(always)]
-    fn regular(wi: DVec3, wo: DVec3) -> bool {
-        let s = wi + wo;
-        wi.z > MIN_COS && wo.z > MIN_COS && s.length_squared() < f64::INFINITY
-    }
-
     /// The step-by-step form for every pair (the reference the fused one is tested on).
     #[inline]
     fn stepwise(&self, wi: DVec3, wo: DVec3) -> f64 {
@@ -113,148 +102,93 @@ impl BeckmannFused {
     /// `(numerator, denominator)` of the Smith factor of one direction: the projected area
     /// `C(w)` over 1 for the exact forms, Walter's `G1/cos θ` as `n/d` for the rational one.
     #[inline(always)]
-    fn smith_factor<const M: u8>(&self, table: &LTable, w: DVec3) -> (f64, f64) {
+    fn smith_factor<R: Real>(&self, w: V3<R>) -> (R, R) {
+        let one = R::splat(1.0);
         let wz = w.z;
-        let (px, py) = (self.alpha_x * w.x, self.alpha_y * w.y);
+        let (px, py) = (R::splat(self.alpha_x) * w.x, R::splat(self.alpha_y) * w.y);
         let rho = (px * px + py * py).sqrt();
         // ∞ at the pole (ρ = 0): both forms then select their far branch.
         let a = wz / rho;
-        match M {
-            CORRELATED | SEPARABLE => {
-                let near = a < L_HI;
-                let x = if near { a } else { L_HI } * L_PER_UNIT;
-                let k = (x as i32).clamp(0, L_INTERVALS as i32 - 1);
-                let t = 2.0 * (x - f64::from(k)) - 1.0;
-                let c = &table[k as usize];
-                // Estrin's scheme, as in beckmann_l.
-                let t2 = t * t;
-                let t4 = t2 * t2;
-                let p01 = c[0] + c[1] * t;
-                let p23 = c[2] + c[3] * t;
-                let p45 = c[4] + c[5] * t;
-                let l = (p01 + p23 * t2) + t4 * (p45 + c[6] * t2);
-                (if near { wz + rho * l } else { wz }, 1.0)
+        match self.masking {
+            FusedMasking::Correlated | FusedMasking::Separable => {
+                let near = a.lt(R::splat(L_HI));
+                let l = lanes::beckmann_l(R::select(near, a, R::splat(L_HI)));
+                (R::select(near, wz + rho * l, wz), one)
             }
-            _ => {
+            FusedMasking::Rational => {
                 // G1/cos θ = 1/wz for a ≥ 1.6, else (3.535 + 2.181 a)/(ρ (1 + 2.276 a + 2.577 a²)).
-                let far = a >= 1.6;
-                let n = if far { 1.0 } else { 3.535 + 2.181 * a };
-                let d = if far {
-                    wz
-                } else {
-                    rho * (1.0 + 2.276 * a + 2.577 * a * a)
-                };
+                let far = R::splat(1.6).le(a);
+                let n = R::select(far, one, R::splat(3.535) + R::splat(2.181) * a);
+                let d = R::select(
+                    far,
+                    wz,
+                    rho * (one + R::splat(2.276) * a + R::splat(2.577) * a * a),
+                );
                 (n, d)
             }
         }
     }
 
-    /// The fused expression (valid for regular pairs only).
+    /// The fused expression (valid for regular lanes only).
     #[inline(always)]
-    fn fused<const M: u8>(&self, table: &LTable, wi: DVec3, wo: DVec3) -> f64 {
-        let s = wi + wo;
+    fn fused<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> R {
+        let s = wi.plus(wo);
         let len2 = s.length_squared();
         let sz2 = s.z * s.z;
-        let (tx, ty) = (s.x * self.inv_alpha_x, s.y * self.inv_alpha_y);
-        let e = exp(-(tx * tx + ty * ty) / sz2);
-        let num_d = self.quarter_scale * e * len2 * len2;
-        let den_d = self.pi_alpha_xy * sz2 * sz2;
-        let (ni, di) = self.smith_factor::<M>(table, wi);
-        let (no, d_o) = self.smith_factor::<M>(table, wo);
-        match M {
-            CORRELATED => {
+        let (tx, ty) = (
+            s.x * R::splat(self.inv_alpha_x),
+            s.y * R::splat(self.inv_alpha_y),
+        );
+        let e = (-(tx * tx + ty * ty) / sz2).exp();
+        let num_d = R::splat(self.quarter_scale) * e * len2 * len2;
+        let den_d = R::splat(self.pi_alpha_xy) * sz2 * sz2;
+        let (ni, di) = self.smith_factor(wi);
+        let (no, d_o) = self.smith_factor(wo);
+        match self.masking {
+            FusedMasking::Correlated => {
                 let (ci, co) = (wi.z, wo.z);
                 num_d / (den_d * (co * ni + ci * no - ci * co))
             }
-            SEPARABLE => num_d / (den_d * ni * no),
-            _ => num_d * ni * no / (den_d * di * d_o),
+            FusedMasking::Separable => num_d / (den_d * ni * no),
+            FusedMasking::Rational => num_d * ni * no / (den_d * di * d_o),
         }
     }
 
-    /// [`BeckmannFused::fused`] with the masking form as a run-time value.
+    /// The lobe at one lane vector of pairs above the horizon: the fused expression where it
+    /// holds (*regular* lanes: both cosines above `1e-20`, `1e-4` in f32, whose quotient
+    /// would underflow sooner, and a finite `|wi + wo|²`), the step-by-step form in f64 for
+    /// the other lanes, only when some lane needs it.
     #[inline(always)]
-    fn fused_dyn(&self, table: &LTable, wi: DVec3, wo: DVec3) -> f64 {
-        match self.masking {
-            FusedMasking::Correlated => self.fused::<CORRELATED>(table, wi, wo),
-            FusedMasking::Separable => self.fused::<SEPARABLE>(table, wi, wo),
-            FusedMasking::Rational => self.fused::<RATIONAL>(table, wi, wo),
+    pub fn lanes<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> R {
+        let v = self.fused(wi, wo);
+        let min_cos = R::splat_per(MIN_COS, MIN_COS_F32);
+        let len2 = wi.plus(wo).length_squared();
+        let regular = wi.z.gt(min_cos) & wo.z.gt(min_cos) & len2.lt(R::splat(f64::INFINITY));
+        if (0..R::WIDTH).all(|i| R::mask_lane(regular, i)) {
+            return v;
         }
+        let dir = |w: V3<R>, i: usize| DVec3::new(w.x.lane(i), w.y.lane(i), w.z.lane(i));
+        R::from_fn(|i| {
+            if R::mask_lane(regular, i) {
+                v.lane(i)
+            } else {
+                self.stepwise(dir(wi, i), dir(wo, i))
+            }
+        })
     }
 
-    /// One pair: the fused expression when it holds, else the step-by-step form.
+    /// One pair: [`BeckmannFused::lanes`] at one f64 lane (so the scalar `eval` and every
+    /// vector path run the same operations).
     #[inline(always)]
     #[must_use]
     pub fn eval(&self, wi: DVec3, wo: DVec3) -> f64 {
-        if Self::regular(wi, wo) {
-            self.fused_dyn(l_table_ref(), wi, wo)
-        } else {
-            self.stepwise(wi, wo)
-        }
-    }
-
-    /// `out[k] = Rgb::splat(self.eval(pairs[k]))` with the widest vector unit the CPU has.
-    pub fn eval_into(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        assert_eq!(pairs.len(), out.len(), "eval_into: lengths differ");
-        // The level of the vector path (`BRDFKIT_SIMD`, capped at what the CPU has), so one
-        // variable forces every batch kernel; all levels give the same bits.
-        #[cfg(target_arch = "x86_64")]
-        match crate::simd::level() {
-            crate::simd::Level::Avx512 => {
-                // SAFETY: the level is capped at the detected one, so the CPU has AVX-512.
-                unsafe { self.eval_into_avx512(pairs, out) };
-                return;
-            }
-            crate::simd::Level::Avx2 => {
-                // SAFETY: as above, AVX2.
-                unsafe { self.eval_into_avx2(pairs, out) };
-                return;
-            }
-            _ => {}
-        }
-        self.eval_into_body(pairs, out);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
-    fn eval_into_avx512(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        self.eval_into_body(pairs, out);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn eval_into_avx2(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        self.eval_into_body(pairs, out);
-    }
-
-    /// The loop itself, one per masking form: every pair through the fused expression (a
-    /// straight loop the vectorizer takes whole), then the few irregular pairs again, step
-    /// by step.
-    #[inline(always)]
-    fn eval_into_body(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        match self.masking {
-            FusedMasking::Correlated => self.eval_into_loop::<CORRELATED>(pairs, out),
-            FusedMasking::Separable => self.eval_into_loop::<SEPARABLE>(pairs, out),
-            FusedMasking::Rational => self.eval_into_loop::<RATIONAL>(pairs, out),
-        }
-    }
-
-    #[inline(always)]
-    fn eval_into_loop<const M: u8>(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        let table = l_table_ref();
-        // Counted in the vector loop, so the scalar pass below runs only when needed.
-        let mut irregular = 0usize;
-        for (o, [wi, wo]) in out.iter_mut().zip(pairs) {
-            *o = Rgb::splat(self.fused::<M>(table, *wi, *wo));
-            irregular += usize::from(!Self::regular(*wi, *wo));
-        }
-        if irregular == 0 {
-            return;
-        }
-        for (o, [wi, wo]) in out.iter_mut().zip(pairs) {
-            if !Self::regular(*wi, *wo) {
-                *o = Rgb::splat(self.stepwise(*wi, *wo));
-            }
-        }
+        let v = |w: DVec3| V3 {
+            x: Lanes([w.x]),
+            y: Lanes([w.y]),
+            z: Lanes([w.z]),
+        };
+        let f: Lanes<f64, 1> = self.lanes(v(wi), v(wo));
+        f.0[0]
     }
 }
 
@@ -263,6 +197,7 @@ mod tests {
     use super::*;
     use crate::geometry::SplitMix64;
     use crate::microfacet::testing::hard_directions;
+    use crate::simd::Level;
 
     fn rel(a: f64, b: f64) -> f64 {
         if a == b {
@@ -347,27 +282,35 @@ mod tests {
     }
 
     #[test]
-    fn batch_is_the_scalar_eval_bit_for_bit() {
+    fn every_vector_level_is_the_scalar_eval_bit_for_bit() {
+        // The Beckmann lobe's lane form is the fused expression at every width: the SoA
+        // path at each level the CPU runs, and eval_batch, give eval's bits (irregular
+        // pairs included, through the per-lane step-by-step form).
         let pairs = test_pairs();
+        let soa = crate::simd::PairsSoa::<f64>::from_pairs(&pairs);
         for (mf, scale) in all_forms() {
-            let k = BeckmannFused::new(&mf, scale).unwrap();
-            let mut out = vec![Rgb::splat(-1.0); pairs.len()];
-            k.eval_into(&pairs, &mut out);
-            // The baseline body as well (on an AVX machine eval_into takes a wider one).
-            let mut base = vec![Rgb::splat(-1.0); pairs.len()];
-            k.eval_into_body(&pairs, &mut base);
-            // And the AVX2 one, which this machine's dispatch (AVX-512) skips.
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                let mut avx2 = vec![Rgb::splat(-1.0); pairs.len()];
-                // SAFETY: the CPU has AVX2.
-                unsafe { k.eval_into_avx2(&pairs, &mut avx2) };
-                assert_eq!(avx2, base, "{mf:?}: AVX2 and baseline differ");
-            }
-            for (i, [wi, wo]) in pairs.iter().enumerate() {
-                let want = k.eval(*wi, *wo);
-                assert_eq!(out[i], Rgb::splat(want), "{mf:?}: pair {i} {wi} {wo}");
-                assert_eq!(base[i], Rgb::splat(want), "{mf:?}: pair {i} (baseline)");
+            let mut lobe =
+                crate::model::beckmann::Beckmann::anisotropic(mf.alpha_x, mf.alpha_y, mf.masking);
+            lobe.lecture = scale != 1.0;
+            let model = crate::model::Model::new(lobe);
+            use crate::Brdf;
+            assert!(model.simd_path());
+            let mut batch = vec![crate::Rgb::splat(-1.0); pairs.len()];
+            model.eval_batch(&pairs, &mut batch);
+            for level in [Level::Baseline, Level::Avx2, Level::Avx512] {
+                let mut out = crate::simd::RgbSoa::zeros(pairs.len());
+                model.eval_soa_at(level, &soa, &mut out);
+                for (i, [wi, wo]) in pairs.iter().enumerate() {
+                    let want = model.eval(*wi, *wo);
+                    let same = |g: crate::Rgb| {
+                        g.to_array()
+                            .iter()
+                            .zip(want.to_array())
+                            .all(|(a, b)| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()))
+                    };
+                    assert!(same(out.get(i)), "{mf:?} {level:?}: pair {i} {wi} {wo}");
+                    assert!(same(batch[i]), "{mf:?} eval_batch: pair {i} {wi} {wo}");
+                }
             }
         }
     }
@@ -377,13 +320,12 @@ mod tests {
         // Dropping the |s|⁴ of D (i.e. using sz⁴ for hz⁴) must fail the comparison above.
         let mf = Microfacet::isotropic(Ndf::Beckmann, 0.3, Masking::SmithCorrelated);
         let k = BeckmannFused::new(&mf, 1.0).unwrap();
-        let table = l_table_ref();
         let mut rng = SplitMix64::new(4);
         let mut worst: f64 = 0.0;
         for _ in 0..100 {
             let (wi, wo) = (rng.next_hemisphere(), rng.next_hemisphere());
             let len2 = (wi + wo).length_squared();
-            let broken = k.fused_dyn(table, wi, wo) / (len2 * len2);
+            let broken = k.eval(wi, wo) / (len2 * len2);
             worst = worst.max(rel(broken, k.stepwise(wi, wo)));
         }
         assert!(worst > 1e-13);

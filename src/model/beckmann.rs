@@ -51,7 +51,9 @@ use super::registry::ModelEntry;
 use super::{parse_choice, Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::Result;
 use crate::microfacet::beckmann_batch::BeckmannFused;
+use crate::microfacet::lanes;
 use crate::microfacet::{Masking, Microfacet, Ndf};
+use crate::simd::{LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 use std::f64::consts::FRAC_PI_4;
@@ -117,6 +119,8 @@ impl Beckmann {
 }
 
 impl Lobe for Beckmann {
+    crate::lane_lobe_methods!(|s| s.fused().is_some() || s.mf.masking == Masking::VCavity);
+
     fn info(&self) -> ModelInfo {
         ModelInfo {
             name: "beckmann",
@@ -183,19 +187,6 @@ impl Lobe for Beckmann {
         Rgb::splat(self.scale() * self.mf.d(h) * self.mf.visibility(wi, wo, h))
     }
 
-    const BATCHED_SPECULAR: bool = true;
-
-    fn specular_chunk(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        match self.fused() {
-            Some(fused) => fused.eval_into(pairs, out),
-            None => {
-                for (o, [wi, wo]) in out.iter_mut().zip(pairs) {
-                    *o = self.specular(*wi, *wo);
-                }
-            }
-        }
-    }
-
     #[inline]
     fn sample_specular(&self, wo: DVec3, u: DVec2) -> Option<DVec3> {
         self.mf.sample_reflect(wo, u)
@@ -209,6 +200,29 @@ impl Lobe for Beckmann {
     fn microfacet(&self) -> Option<Microfacet> {
         // The lecture form's D is not normalized: the NDF checks do not apply to it.
         (!self.lecture).then_some(self.mf)
+    }
+}
+
+/// The lane form: the fused Smith expression where it applies (then the vector path is the
+/// scalar `eval` to the bit), else (the V-cavity) `D · visibility` from the microfacet lanes.
+impl LaneLobe for Beckmann {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let zero = R::splat(0.0);
+        let specular = match self.fused() {
+            Some(fused) => fused.lanes(wi, wo),
+            None => {
+                let (h, ok) = lanes::half(wi, wo);
+                let v = R::splat(self.scale())
+                    * lanes::d(&self.mf, h)
+                    * lanes::visibility(&self.mf, wi, wo, h);
+                R::select(ok, v, zero)
+            }
+        };
+        Terms {
+            diffuse: R::splat(std::f64::consts::FRAC_1_PI),
+            specular,
+        }
     }
 }
 
@@ -532,9 +546,11 @@ mod tests {
     }
 
     #[test]
-    fn eval_batch_is_eval_bit_for_bit() {
-        // Through Model's batch loop (the lobe's fused chunk, then the albedos), with
-        // coloured albedos, for every variant and g, over random and hard pairs.
+    fn eval_batch_agrees_with_eval() {
+        // Through Model's batch loop (the lobe's lane form, then the albedos), with coloured
+        // albedos, for every variant and g, over random and hard pairs: the Smith forms (the
+        // fused expression at every width) to the bit; the V-cavity, whose scalar D calls
+        // the C library's exp, within the vector path's 4 ulp (simd::allowed_ulps).
         let mut rng = SplitMix64::new(33);
         let mut pairs: Vec<[DVec3; 2]> = (0..10_001)
             .map(|_| [rng.next_hemisphere(), rng.next_hemisphere()])
@@ -552,11 +568,20 @@ mod tests {
                     p.extend(kv(&[("m_x", "0.4"), ("m_y", "0.05")]));
                 }
                 let m = registry::build("beckmann", variant, &p).unwrap();
+                assert!(m.simd_path());
+                let allowed = if g == "vcavity" { 4.0 } else { 0.0 };
                 let mut out = vec![Rgb::splat(-1.0); pairs.len()];
                 m.eval_batch(&pairs, &mut out);
+                let mut worst: f64 = 0.0;
                 for (k, [wi, wo]) in pairs.iter().enumerate() {
-                    assert_eq!(out[k], m.eval(*wi, *wo), "{variant:?} {g}: {wi} {wo}");
+                    let want = m.eval(*wi, *wo).to_array();
+                    for (got, want) in out[k].to_array().into_iter().zip(want) {
+                        let u = crate::simd::ulps(got, want);
+                        worst = worst.max(u);
+                        assert!(u <= allowed, "{variant:?} {g}: {wi} {wo}: {got} vs {want}");
+                    }
                 }
+                println!("{variant:?} {g}: worst {worst} ulp");
             }
         }
     }

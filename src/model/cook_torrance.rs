@@ -43,7 +43,8 @@ use super::registry::ModelEntry;
 use super::{parse_choice, Brdf, Claims, Lobe, Model, ModelInfo};
 use crate::error::{Error, Result};
 use crate::fresnel::{FresnelTerm, FRESNEL_OPTIONS_ALL};
-use crate::microfacet::{GaussianNorm, Masking, Microfacet, Ndf};
+use crate::microfacet::{lanes, GaussianNorm, Masking, Microfacet, Ndf};
+use crate::simd::{LaneLobe, Real, Terms, V3};
 use crate::Rgb;
 use glam::{DVec2, DVec3};
 
@@ -100,6 +101,9 @@ impl CookTorrance {
 }
 
 impl Lobe for CookTorrance {
+    crate::lane_lobe_methods!(|s| lanes::has_lanes(&s.mf)
+        && matches!(s.fresnel, FresnelTerm::None | FresnelTerm::Schlick { .. }));
+
     fn info(&self) -> ModelInfo {
         ModelInfo {
             name: "cook-torrance",
@@ -176,6 +180,31 @@ impl Lobe for CookTorrance {
 
     fn microfacet(&self) -> Option<Microfacet> {
         Some(self.mf)
+    }
+}
+
+/// The lane form for D = Beckmann or GGX with no Fresnel or Schlick's: the microfacet lanes
+/// in the scalar order. The Gaussian D (an `atan2`) and the dielectric, conductor (per
+/// channel) and lecture Fresnel terms have none ([`Lobe::has_lanes`]).
+impl LaneLobe for CookTorrance {
+    #[inline(always)]
+    fn terms<R: Real>(&self, wi: V3<R>, wo: V3<R>) -> Terms<R> {
+        let (zero, one) = (R::splat(0.0), R::splat(1.0));
+        let (h, ok) = lanes::half(wi, wo);
+        let fresnel = match self.fresnel {
+            FresnelTerm::Schlick { f0 } => {
+                let c = R::splat(0.5) * (wi.dot(h) + wo.dot(h));
+                let m = one - c.max(zero).min(one);
+                let m2 = m * m;
+                R::splat(f0) + R::splat(1.0 - f0) * (m2 * m2 * m)
+            }
+            _ => one,
+        };
+        let v = fresnel * (lanes::d(&self.mf, h) * lanes::visibility(&self.mf, wi, wo, h));
+        Terms {
+            diffuse: R::splat(std::f64::consts::FRAC_1_PI),
+            specular: R::select(ok, v, zero),
+        }
     }
 }
 

@@ -149,8 +149,18 @@ pub trait Brdf: Send + Sync {
         self.linear_basis(wi, wo).map(|(d, s)| (d, s, Rgb::ZERO))
     }
 
-    /// `f_r` over many pairs, in parallel. `out.len()` must equal `pairs.len()`.
+    /// `f_r` over many pairs, in parallel: on the vector path where the model has one
+    /// ([`Brdf::simd_path`]; then within [`simd::allowed_ulps`] of `eval`), else `eval` per
+    /// pair. `out.len()` must equal `pairs.len()`.
     fn eval_batch(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]);
+
+    /// [`Brdf::affine_basis`] over many pairs on the calling thread (no rayon inside), on the
+    /// vector path; false (the default, and for a model without a lane form) leaves `out`
+    /// alone and the caller calls `affine_basis` per pair.
+    fn affine_basis_batch(&self, pairs: &[[DVec3; 2]], out: &mut [(Rgb, Rgb, Rgb)]) -> bool {
+        let _ = (pairs, out);
+        false
+    }
 
     /// `f_r` over pairs in structure-of-arrays form, in parallel, on the vector path where
     /// the model has one ([`Brdf::simd_path`]) at the process's [`simd::level`], else by the
@@ -293,10 +303,6 @@ pub trait Lobe: Clone + Send + Sync + 'static {
         None
     }
 
-    /// True when [`Lobe::specular_chunk`] is a batched form of its own (faster than calling
-    /// [`Lobe::specular`] per pair); [`Model`]'s batch loop then uses it.
-    const BATCHED_SPECULAR: bool = false;
-
     /// True when the lobe (in its current variant) has a lane form ([`simd::LaneLobe`]) and
     /// [`Lobe::eval_lanes`] runs it.
     fn has_lanes(&self) -> bool {
@@ -317,12 +323,18 @@ pub trait Lobe: Clone + Send + Sync + 'static {
         false
     }
 
-    /// `out[k] = specular(pairs[k])`, bit for bit, over one chunk of the batch loop.
-    #[inline]
-    fn specular_chunk(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        for (o, [wi, wo]) in out.iter_mut().zip(pairs) {
-            *o = self.specular(*wi, *wo);
-        }
+    /// [`Lobe::eval_lanes`] over array-of-structures pairs in f64 on the calling thread
+    /// ([`simd::drive_pairs`]): what [`Brdf::eval_batch`] runs per chunk for a lobe with a
+    /// lane form.
+    fn eval_lanes_pairs(
+        &self,
+        albedo: &Albedo,
+        level: Level,
+        pairs: &[[DVec3; 2]],
+        out: &mut [Rgb],
+    ) -> bool {
+        let _ = (albedo, level, pairs, out);
+        false
     }
 }
 
@@ -529,37 +541,51 @@ impl<L: Lobe> Brdf for Model<L> {
     }
 
     fn eval_batch(&self, pairs: &[[DVec3; 2]], out: &mut [Rgb]) {
-        if !L::BATCHED_SPECULAR {
-            eval_batch_with(pairs, out, |wi, wo| self.eval_inline(wi, wo));
+        // The vector path where the lobe has a lane form (each rayon chunk transposed into
+        // SoA), else eval per pair.
+        let level = simd::level();
+        if level != Level::Scalar && self.lobe.has_lanes() {
+            assert_eq!(
+                pairs.len(),
+                out.len(),
+                "eval_batch: pairs and out differ in length"
+            );
+            let albedo = self.albedo();
+            out.par_chunks_mut(BATCH_CHUNK)
+                .zip(pairs.par_chunks(BATCH_CHUNK))
+                .for_each(|(o, p)| {
+                    self.lobe.eval_lanes_pairs(&albedo, level, p, o);
+                });
             return;
         }
-        assert_eq!(
-            pairs.len(),
-            out.len(),
-            "eval_batch: pairs and out differ in length"
-        );
-        // The lobe fills each chunk with its specular values first; the albedos are then
-        // applied exactly as eval_inline does, so batch and eval agree to the bit.
-        out.par_chunks_mut(BATCH_CHUNK)
-            .zip(pairs.par_chunks(BATCH_CHUNK))
-            .for_each(|(o, p)| {
-                if self.lobe.has_ks() {
-                    self.lobe.specular_chunk(p, o);
-                }
-                for (dst, [wi, wo]) in o.iter_mut().zip(p) {
-                    let (wi, wo) = (*wi, *wo);
-                    let mut f = Rgb::ZERO;
-                    if wi.z > 0.0 && wo.z > 0.0 {
-                        if self.lobe.has_kd() {
-                            f += self.lobe.diffuse(self.kd, wi, wo);
-                        }
-                        if self.lobe.has_ks() {
-                            f += self.ks * *dst;
-                        }
-                    }
-                    *dst = f;
-                }
-            });
+        eval_batch_with(pairs, out, |wi, wo| self.eval_inline(wi, wo));
+    }
+
+    fn affine_basis_batch(&self, pairs: &[[DVec3; 2]], out: &mut [(Rgb, Rgb, Rgb)]) -> bool {
+        let level = simd::level();
+        if level == Level::Scalar || !self.lobe.has_lanes() || !self.lobe.diffuse_is_linear() {
+            return false;
+        }
+        assert_eq!(pairs.len(), out.len(), "affine_basis_batch: lengths differ");
+        // Unit albedos kd = (1, 0, 0), ks = (0, 1, 0): the red channel is the diffuse term,
+        // the green one the lobe (1·x + 0·y = x exactly for the finite terms).
+        let unit = Albedo {
+            kd: Rgb::X,
+            ks: Rgb::Y,
+            ..self.albedo()
+        };
+        thread_local! {
+            static TERMS: std::cell::RefCell<Vec<Rgb>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        TERMS.with(|terms| {
+            let mut terms = terms.borrow_mut();
+            terms.resize(pairs.len(), Rgb::ZERO);
+            self.lobe.eval_lanes_pairs(&unit, level, pairs, &mut terms);
+            for (o, t) in out.iter_mut().zip(terms.iter()) {
+                *o = (Rgb::splat(t.x), Rgb::splat(t.y), Rgb::ZERO);
+            }
+        });
+        true
     }
 
     fn eval_soa_at(&self, level: Level, pairs: &PairsSoa<f64>, out: &mut RgbSoa<f64>) {
@@ -603,6 +629,20 @@ macro_rules! lane_lobe_methods {
                 return false;
             }
             $crate::simd::drive(self, albedo, level, pairs, out);
+            true
+        }
+
+        fn eval_lanes_pairs(
+            &self,
+            albedo: &$crate::simd::Albedo,
+            level: $crate::simd::Level,
+            pairs: &[[glam::DVec3; 2]],
+            out: &mut [$crate::Rgb],
+        ) -> bool {
+            if !self.has_lanes() {
+                return false;
+            }
+            $crate::simd::drive_pairs(self, albedo, level, pairs, out);
             true
         }
     };

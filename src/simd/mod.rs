@@ -303,6 +303,15 @@ pub trait Real:
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// True when `m` holds in some lane (for a rare slow branch taken only when needed).
     fn any(m: Self::Mask) -> bool;
+    /// The lanes per vector.
+    const WIDTH: usize;
+    /// Lane `i` in f64 (exact).
+    fn lane(self, i: usize) -> f64;
+    /// Lane `i` of a mask.
+    fn mask_lane(m: Self::Mask, i: usize) -> bool;
+    /// The vector whose lane `i` is `f(i)` (rounded to the lane type): for a table lookup
+    /// per lane (a gather) or a rare per-lane scalar fallback.
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
 
     /// `f64::max` for a non-NaN `o`: `self > o ? self : o` (NaN gives `o`).
     #[inline(always)]
@@ -460,6 +469,19 @@ impl<T: Elem, const N: usize> Real for Lanes<T, N> {
     #[inline(always)]
     fn any(m: Mask<T, N>) -> bool {
         m.0.iter().any(|b| *b != T::ZERO_BITS)
+    }
+    const WIDTH: usize = N;
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.0[i].to_f64()
+    }
+    #[inline(always)]
+    fn mask_lane(m: Mask<T, N>, i: usize) -> bool {
+        m.0[i] != T::ZERO_BITS
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        Lanes(std::array::from_fn(|i| T::from_f64(f(i))))
     }
 }
 
@@ -740,6 +762,84 @@ pub fn drive<L: LaneLobe, T: Elem>(
     par_chunks(pairs, out, |wi, wo, out| {
         chunk_at(lobe, albedo, level, wi, wo, out);
     });
+}
+
+/// How many pairs [`drive_pairs`] transposes at a time: its per-thread buffers (nine
+/// components of 8 bytes per pair, 72 KB) stay in L2.
+pub const AOS_CHUNK: usize = 1024;
+
+/// The vector path of a lobe over array-of-structures pairs (what [`crate::Brdf::eval_batch`]
+/// takes), on the calling thread: the pairs are transposed [`AOS_CHUNK`] at a time into SoA
+/// buffers reused per thread, the lane code runs in f64 and the RGB is written back. No
+/// rayon inside (the caller parallelises), so a caller may hold thread-local state.
+pub fn drive_pairs<L: LaneLobe>(
+    lobe: &L,
+    albedo: &Albedo,
+    level: Level,
+    pairs: &[[DVec3; 2]],
+    out: &mut [Rgb],
+) {
+    assert_eq!(
+        pairs.len(),
+        out.len(),
+        "eval_batch: pairs and out differ in length"
+    );
+    thread_local! {
+        static BUFFERS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    let level = level.supported();
+    BUFFERS.with(|buffers| {
+        let mut buffers = buffers.borrow_mut();
+        buffers.resize(9 * AOS_CHUNK, 0.0);
+        for (out, pairs) in out.chunks_mut(AOS_CHUNK).zip(pairs.chunks(AOS_CHUNK)) {
+            let n = pairs.len();
+            let mut parts = buffers.chunks_exact_mut(AOS_CHUNK);
+            let [ix, iy, iz, ox, oy, oz, r, g, b]: [&mut [f64]; 9] =
+                std::array::from_fn(|_| &mut parts.next().expect("nine buffers")[..n]);
+            for (k, [wi, wo]) in pairs.iter().enumerate() {
+                (ix[k], iy[k], iz[k]) = (wi.x, wi.y, wi.z);
+                (ox[k], oy[k], oz[k]) = (wo.x, wo.y, wo.z);
+            }
+            chunk_at(
+                lobe,
+                albedo,
+                level,
+                [ix, iy, iz],
+                [ox, oy, oz],
+                [&mut *r, &mut *g, &mut *b],
+            );
+            for (k, f) in out.iter_mut().enumerate() {
+                *f = Rgb::new(r[k], g[k], b[k]);
+            }
+        }
+    });
+}
+
+/// Lobes whose lane form has a `pow = exp(n ln x)`: its error is the error of `ln`
+/// (≤ 1 ulp) times `|n ln x|`, the log of the power itself.
+const POW_MODELS: [&str; 5] = [
+    "phong",
+    "blinn-phong",
+    "lafortune",
+    "heidrich-seidel",
+    "ashikhmin-shirley",
+];
+
+/// How far (in ulp, [`ulps`]) the f64 vector path of model `name` may be from its scalar
+/// `eval` at a pair whose value is `v`: 4 ulp (the `exp` within 2 ulp, the `ln` within 1,
+/// and the roundings after them), and for a lobe with a power `P = exp(y)` another 2 ulp
+/// per unit of `|y|`, bounded through the value `v = C P / g` as
+/// `|y| ≤ |ln v| + ln C + |ln g|` with `C ≤ 1e4` (the normalizations at the largest
+/// exponent) and `g` a product of at most two cosines (the lecture forms' `1/cos θi`,
+/// Ashikhmin-Shirley's `h·wi max(cos θi, cos θo)`). What the tests assert and what
+/// `check` allows between `eval_batch` and `eval`.
+#[must_use]
+pub fn allowed_ulps(name: &str, v: f64, wi: DVec3, wo: DVec3) -> f64 {
+    if !POW_MODELS.contains(&name) {
+        return 4.0;
+    }
+    let l = |x: f64| x.abs().max(1e-300).ln().abs();
+    4.0 + 2.0 * (l(v) + 1e4f64.ln() + l(wi.z) + l(wo.z))
 }
 
 type In<'a, T> = [&'a [T]; 3];

@@ -7,27 +7,8 @@ use crate::geometry::SplitMix64;
 use crate::model::registry;
 use crate::Brdf;
 
-/// Lobes whose lane form has a `pow = exp(n ln x)`: its error is the error of `ln`
-/// (≤ 1 ulp) times `|n ln x|`, the log of the power itself.
-const POW_MODELS: [&str; 5] = [
-    "phong",
-    "blinn-phong",
-    "lafortune",
-    "heidrich-seidel",
-    "ashikhmin-shirley",
-];
-
-/// The allowed distance at one pair: 4 ulp, and for a lobe with a power `P = exp(y)`
-/// another 2 ulp per unit of `|y|`, bounded through the value `v = C P / g` as
-/// `|y| ≤ |ln v| + ln C + |ln g|` with `C ≤ 1e4` (the normalizations at the largest exponent)
-/// and `g` a product of at most two cosines (the lecture forms' `1/cos θi`, Ashikhmin-Shirley's
-/// `h·wi max(cos θi, cos θo)`).
 fn allowed(model: &str, v: f64, wi: DVec3, wo: DVec3) -> f64 {
-    if !POW_MODELS.contains(&model) {
-        return 4.0;
-    }
-    let l = |x: f64| x.abs().max(1e-300).ln().abs();
-    4.0 + 2.0 * (l(v) + 1e4f64.ln() + l(wi.z) + l(wo.z))
+    allowed_ulps(model, v, wi, wo)
 }
 
 fn test_pairs() -> Vec<[DVec3; 2]> {
@@ -118,9 +99,34 @@ fn forms() -> Vec<(&'static str, Option<&'static str>, Box<dyn Brdf>)> {
     for (n, key, value) in [
         ("ggx", "g", "smith-separable"),
         ("ggx", "fresnel", "schlick"),
+        ("beckmann", "g", "smith-separable"),
+        ("beckmann", "g", "smith-rational"),
+        ("beckmann", "g", "vcavity"),
+        ("cook-torrance", "g", "smith"),
+        ("cook-torrance", "g", "smith-separable"),
+        ("cook-torrance", "fresnel", "none"),
     ] {
         let kv = [(key.to_string(), value.to_string())];
         v.push((n, Some(value), registry::build(n, None, &kv).unwrap()));
+    }
+    for g in ["vcavity", "smith", "smith-separable"] {
+        let kv = [
+            ("d".to_string(), "ggx".to_string()),
+            ("g".to_string(), g.to_string()),
+        ];
+        v.push((
+            "cook-torrance",
+            Some(g),
+            registry::build("cook-torrance", None, &kv).unwrap(),
+        ));
+    }
+    for g in ["vcavity", "smith-rational"] {
+        let kv = [("g".to_string(), g.to_string())];
+        v.push((
+            "beckmann",
+            Some(g),
+            registry::build("beckmann", Some("anisotropic"), &kv).unwrap(),
+        ));
     }
     v
 }
@@ -150,6 +156,35 @@ fn every_vector_path_agrees_with_the_scalar_eval() {
 }
 
 #[test]
+fn eval_batch_runs_the_vector_path() {
+    // eval_batch (array-of-structures pairs, transposed per chunk) gives the SoA path's
+    // bits for every form with lanes, over more than one chunk (and a partial last one).
+    let mut pairs = test_pairs();
+    let mut rng = SplitMix64::new(23);
+    pairs.extend((0..3000).map(|_| [rng.next_hemisphere(), rng.next_hemisphere()]));
+    assert!(pairs.len() > BATCH_CHUNK && pairs.len() % AOS_CHUNK != 0);
+    let soa = PairsSoa::<f64>::from_pairs(&pairs);
+    for (name, variant, model) in forms() {
+        if !model.simd_path() {
+            continue;
+        }
+        let mut want = RgbSoa::zeros(pairs.len());
+        model.eval_batch_soa(&soa, &mut want);
+        let mut got = vec![Rgb::splat(-1.0); pairs.len()];
+        model.eval_batch(&pairs, &mut got);
+        for (i, g) in got.iter().enumerate() {
+            let w = want.get(i);
+            let same = g
+                .to_array()
+                .iter()
+                .zip(w.to_array())
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "{name} {variant:?}: pair {i}: {g} vs {w}");
+        }
+    }
+}
+
+#[test]
 fn the_agreement_check_catches_a_wrong_lobe() {
     // A parameter off by a relative 1e-12 is a lobe computed wrongly by far less than any
     // real mistake; the check must see it (4 ulp is 9e-16 relative).
@@ -158,6 +193,8 @@ fn the_agreement_check_catches_a_wrong_lobe() {
         ("ward", "alpha_x", 0.2, 0.2 * (1.0 + 1e-12)),
         ("oren-nayar", "sigma", 0.5, 0.5 * (1.0 + 1e-12)),
         ("phong", "n", 20.0, 20.0 * (1.0 + 1e-9)),
+        ("beckmann", "m", 0.3, 0.3 * (1.0 + 1e-12)),
+        ("cook-torrance", "m", 0.3, 0.3 * (1.0 + 1e-12)),
     ] {
         let build =
             |v: f64| registry::build(name, None, &[(key.to_string(), v.to_string())]).unwrap();
