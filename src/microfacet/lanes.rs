@@ -57,15 +57,23 @@ fn rho2<R: Real>(mf: &Microfacet, w: V3<R>) -> R {
     px * px + py * py
 }
 
+/// The most lanes a vector has (f32 on AVX-512, two registers' worth).
+const MAX_LANES: usize = 32;
+
 /// The Beckmann Smith term `L(a)` from its Chebyshev table, the coefficients gathered per
 /// lane (as the scalar `beckmann_l2`: `a` clamped to `[0, ∞)`, the interval to the last).
 #[inline(always)]
 pub fn beckmann_l<R: Real>(a: R) -> R {
     let table = l_table_ref();
     let x = a.max(R::splat(0.0)) * R::splat(L_PER_UNIT);
-    let k = |i: usize| (x.lane(i) as usize).min(L_INTERVALS - 1);
-    let t = R::splat(2.0) * (x - R::from_fn(|i| k(i) as f64)) - R::splat(1.0);
-    let c = |j: usize| R::from_fn(|i| table[k(i)][j]);
+    // The interval of each lane, once (truncation as the scalar `x as usize`; x ≥ 0 or NaN,
+    // which gives 0 both ways).
+    let mut k = [0usize; MAX_LANES];
+    for (i, k) in k.iter_mut().enumerate().take(R::WIDTH) {
+        *k = (x.lane(i) as i32).clamp(0, L_INTERVALS as i32 - 1) as usize;
+    }
+    let t = R::splat(2.0) * (x - R::from_fn(|i| k[i] as f64)) - R::splat(1.0);
+    let c = |j: usize| R::from_fn(|i| table[k[i]][j]);
     let t2 = t * t;
     let t4 = t2 * t2;
     let p01 = c(0) + c(1) * t;
