@@ -162,7 +162,7 @@ fn eval_batch_runs_the_vector_path() {
     let mut pairs = test_pairs();
     let mut rng = SplitMix64::new(23);
     pairs.extend((0..3000).map(|_| [rng.next_hemisphere(), rng.next_hemisphere()]));
-    assert!(pairs.len() > BATCH_CHUNK && pairs.len() % AOS_CHUNK != 0);
+    assert!(pairs.len() > BATCH_CHUNK && !pairs.len().is_multiple_of(AOS_CHUNK));
     let soa = PairsSoa::<f64>::from_pairs(&pairs);
     for (name, variant, model) in forms() {
         if !model.simd_path() {
