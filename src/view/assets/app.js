@@ -577,10 +577,15 @@ void main() {
 // r(luminance of f_r(wi, wo) [· cos θo]) along wo, in the local frame (z the normal), with the
 // polar plot's radial scale and its maximum.
 function lobeVertex(sh) {
+  return lobeVertexSource(`precision highp int;\n${sh.source}`,
+    `dot(BRDF(bkv_wi, wo, vec3(0.0, 0.0, 1.0), vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0)), ${LUMINANCE})`);
+}
+
+// The lobe's vertex shader around `q`, the luminance at wo: `head` declares what `q` reads.
+function lobeVertexSource(head, q) {
   return `#version 300 es
 precision highp float;
-precision highp int;
-${sh.source}
+${head}
 in vec2 bkv_angles;
 uniform vec3 bkv_wi;
 uniform float bkv_max;
@@ -591,7 +596,7 @@ out vec3 bkv_world;
 void main() {
   float t = bkv_angles.x, f = bkv_angles.y;
   vec3 wo = vec3(sin(t) * cos(f), sin(t) * sin(f), cos(t));
-  float q = dot(BRDF(bkv_wi, wo, vec3(0.0, 0.0, 1.0), vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0)), ${LUMINANCE});
+  float q = ${q};
   if (bkv_cos == 1) q *= max(wo.z, 0.0);
   float r = 0.0;
   if (q > 0.0 && bkv_max > 0.0) {
@@ -606,29 +611,7 @@ void main() {
 // The 3D lobe of a measured file: the same grid, each vertex's luminance from the server
 // (POST /api/eval, grid form) instead of a shader's BRDF.
 const LOBE_STEPS = [36, 72];
-const MEASURED_LOBE_VS = `#version 300 es
-precision highp float;
-in vec2 bkv_angles;
-in float bkv_q;
-uniform vec3 bkv_wi;
-uniform float bkv_max;
-uniform int bkv_log;
-uniform int bkv_cos;
-uniform mat4 bkv_mvp;
-out vec3 bkv_world;
-void main() {
-  float t = bkv_angles.x, f = bkv_angles.y;
-  vec3 wo = vec3(sin(t) * cos(f), sin(t) * sin(f), cos(t));
-  float q = bkv_q;
-  if (bkv_cos == 1) q *= max(wo.z, 0.0);
-  float r = 0.0;
-  if (q > 0.0 && bkv_max > 0.0) {
-    r = bkv_log == 1 ? max(0.0, (log(q / bkv_max) / log(10.0) + ${LOG_DECADES}.0) / ${LOG_DECADES}.0) : q / bkv_max;
-  }
-  bkv_world = r * wo;
-  gl_Position = bkv_mvp * vec4(bkv_world, 1.0);
-}
-`;
+const MEASURED_LOBE_VS = lobeVertexSource("in float bkv_q;", "bkv_q");
 
 const LOBE_FS = `#version 300 es
 precision highp float;
